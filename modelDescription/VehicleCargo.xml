@@ -1,0 +1,505 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<!--
+  The single source of truth for VehicleCargo's variable table. build.rs reads this file,
+  generates the Rust table of value references from it, derives the GUID from the variables
+  (the guid attribute) and appends the <ModelStructure>; the packed FMU carries the result.
+  Value references are dense and equal to each variable's position (build.rs checks this).
+-->
+<fmiModelDescription
+  fmiVersion="2.0"
+  modelName="VehicleCargo"
+  guid="@GUID@"
+  description="14-DOF vehicle-cargo coupling model of a truck with two stacked cargo layers on a frequency-dependent air (or leaf-spring) rear suspension (Zheng and Wang, Appl. Sci. 2025, 15, 8945)"
+  version="@VERSION@"
+  generationTool="VehicleCargo build.rs"
+  variableNamingConvention="structured"
+  numberOfEventIndicators="0">
+
+  <CoSimulation
+    modelIdentifier="VehicleCargo"
+    needsExecutionTool="false"
+    canHandleVariableCommunicationStepSize="true"
+    canInterpolateInputs="true"
+    maxOutputDerivativeOrder="1"
+    canRunAsynchronuously="false"
+    canBeInstantiatedOnlyOncePerProcess="false"
+    canNotUseMemoryManagementFunctions="true"
+    canGetAndSetFMUstate="true"
+    canSerializeFMUstate="true"
+    providesDirectionalDerivative="true"/>
+
+  <UnitDefinitions>
+    <Unit name="m"><BaseUnit m="1"/></Unit>
+    <Unit name="m/s"><BaseUnit m="1" s="-1"/></Unit>
+    <Unit name="m/s2"><BaseUnit m="1" s="-2"/></Unit>
+    <Unit name="m2"><BaseUnit m="2"/></Unit>
+    <Unit name="m3"><BaseUnit m="3"/></Unit>
+    <Unit name="rad"><BaseUnit rad="1"/></Unit>
+    <Unit name="rad/s"><BaseUnit rad="1" s="-1"/></Unit>
+    <Unit name="rad/s2"><BaseUnit rad="1" s="-2"/></Unit>
+    <Unit name="s"><BaseUnit s="1"/></Unit>
+    <Unit name="kg"><BaseUnit kg="1"/></Unit>
+    <Unit name="kg.m2"><BaseUnit kg="1" m="2"/></Unit>
+    <Unit name="K"><BaseUnit K="1"/></Unit>
+    <Unit name="N/m"><BaseUnit kg="1" s="-2"/></Unit>
+    <Unit name="N.s/m"><BaseUnit kg="1" s="-1"/></Unit>
+    <Unit name="N/m3"><BaseUnit kg="1" m="-2" s="-2"/></Unit>
+    <Unit name="N.s/m3"><BaseUnit kg="1" m="-2" s="-1"/></Unit>
+    <Unit name="Pa"><BaseUnit kg="1" m="-1" s="-2"/></Unit>
+    <Unit name="Pa.s/kg"><BaseUnit m="-1" s="-1"/></Unit>
+    <Unit name="J/(kg.K)"><BaseUnit m="2" s="-2" K="-1"/></Unit>
+  </UnitDefinitions>
+
+  <TypeDefinitions>
+    <SimpleType name="SuspensionType" description="Rear suspension type">
+      <Enumeration>
+        <Item name="air" value="1" description="Two frequency-dependent air springs per rear side (main and auxiliary chamber joined by an orifice)"/>
+        <Item name="leaf" value="2" description="Linear leaf springs Krl, Krr (the paper's baseline)"/>
+      </Enumeration>
+    </SimpleType>
+    <SimpleType name="Integrator" description="Time integration scheme of a communication step">
+      <Enumeration>
+        <Item name="exact" value="1" description="Exact discretization by the matrix exponential (input held or linear over the step)"/>
+        <Item name="rk4" value="2" description="Classical fourth-order Runge-Kutta with internal steps no longer than rk4_step"/>
+      </Enumeration>
+    </SimpleType>
+  </TypeDefinitions>
+
+  <LogCategories>
+    <Category name="logEvents" description="Life-cycle events: instantiation, initialization, reset, termination, parameter changes"/>
+    <Category name="logStatusWarning" description="Calls that returned fmi2Warning"/>
+    <Category name="logStatusError" description="Calls that returned fmi2Error, with the reason"/>
+    <Category name="logStatusFatal" description="Calls that returned fmi2Fatal"/>
+    <Category name="logAll" description="Everything above"/>
+  </LogCategories>
+
+  <DefaultExperiment startTime="0" stopTime="10" stepSize="0.0025"/>
+
+  <ModelVariables>
+  <ScalarVariable name="q1" valueReference="0" causality="input" variability="continuous"
+      description="Road elevation under the front-left wheel (z up, deviation from the static road level)">
+    <Real unit="m" start="0"/>
+  </ScalarVariable>
+  <ScalarVariable name="q2" valueReference="1" causality="input" variability="continuous"
+      description="Road elevation under the front-right wheel (z up, deviation from the static road level)">
+    <Real unit="m" start="0"/>
+  </ScalarVariable>
+  <ScalarVariable name="q3" valueReference="2" causality="input" variability="continuous"
+      description="Road elevation under the rear-left wheel (z up, deviation from the static road level)">
+    <Real unit="m" start="0"/>
+  </ScalarVariable>
+  <ScalarVariable name="q4" valueReference="3" causality="input" variability="continuous"
+      description="Road elevation under the rear-right wheel (z up, deviation from the static road level)">
+    <Real unit="m" start="0"/>
+  </ScalarVariable>
+  <ScalarVariable name="floor_acc_z" valueReference="4" causality="output" variability="continuous" initial="calculated"
+      description="Vertical acceleration of the vehicle floor (body) at its centre of mass, z up">
+    <Real unit="m/s2"/>
+  </ScalarVariable>
+  <ScalarVariable name="floor_acc_pitch" valueReference="5" causality="output" variability="continuous" initial="calculated"
+      description="Pitch angular acceleration of the floor, positive nose-down">
+    <Real unit="rad/s2"/>
+  </ScalarVariable>
+  <ScalarVariable name="floor_acc_roll" valueReference="6" causality="output" variability="continuous" initial="calculated"
+      description="Roll angular acceleration of the floor, positive left side up">
+    <Real unit="rad/s2"/>
+  </ScalarVariable>
+  <ScalarVariable name="cargo1_acc_z" valueReference="7" causality="output" variability="continuous" initial="calculated"
+      description="Vertical acceleration of the lower cargo layer at its centre of mass, z up">
+    <Real unit="m/s2"/>
+  </ScalarVariable>
+  <ScalarVariable name="cargo1_acc_pitch" valueReference="8" causality="output" variability="continuous" initial="calculated"
+      description="Pitch angular acceleration of the lower cargo layer, positive nose-down">
+    <Real unit="rad/s2"/>
+  </ScalarVariable>
+  <ScalarVariable name="cargo1_acc_roll" valueReference="9" causality="output" variability="continuous" initial="calculated"
+      description="Roll angular acceleration of the lower cargo layer, positive left side up">
+    <Real unit="rad/s2"/>
+  </ScalarVariable>
+  <ScalarVariable name="cargo2_acc_z" valueReference="10" causality="output" variability="continuous" initial="calculated"
+      description="Vertical acceleration of the upper cargo layer at its centre of mass, z up">
+    <Real unit="m/s2"/>
+  </ScalarVariable>
+  <ScalarVariable name="cargo2_acc_pitch" valueReference="11" causality="output" variability="continuous" initial="calculated"
+      description="Pitch angular acceleration of the upper cargo layer, positive nose-down">
+    <Real unit="rad/s2"/>
+  </ScalarVariable>
+  <ScalarVariable name="cargo2_acc_roll" valueReference="12" causality="output" variability="continuous" initial="calculated"
+      description="Roll angular acceleration of the upper cargo layer, positive left side up">
+    <Real unit="rad/s2"/>
+  </ScalarVariable>
+  <ScalarVariable name="floor_cargo_acc_z" valueReference="13" causality="output" variability="continuous" initial="calculated"
+      description="Vertical acceleration of the floor point under the cargo centre (where a packaging engineer mounts the accelerometer), z up">
+    <Real unit="m/s2"/>
+  </ScalarVariable>
+  <ScalarVariable name="RF" valueReference="14" causality="parameter" variability="tunable"
+      description="Orifice resistance between main and auxiliary air-spring chamber (tunable: a switchable orifice valve may change it between steps)">
+    <Real unit="Pa.s/kg" min="1e4" max="1e9" start="0.5e6"/>
+  </ScalarVariable>
+  <ScalarVariable name="P10" valueReference="15" causality="parameter" variability="fixed"
+      description="Main-chamber absolute pressure at static equilibrium (must exceed PA); see P10_static for the value that carries the static rear load">
+    <Real unit="Pa" min="1.0e5" max="2.0e6" start="0.57e6"/>
+  </ScalarVariable>
+  <ScalarVariable name="Kc" valueReference="16" causality="parameter" variability="fixed"
+      description="Distributed cargo cushion stiffness per unit footprint area (floor to lower layer and lower to upper layer)">
+    <Real unit="N/m3" min="1" max="1e9" start="3.9e5"/>
+  </ScalarVariable>
+  <ScalarVariable name="Cc" valueReference="17" causality="parameter" variability="fixed"
+      description="Distributed cargo cushion damping per unit footprint area (both cushions)">
+    <Real unit="N.s/m3" min="0" max="1e8" start="3460"/>
+  </ScalarVariable>
+  <ScalarVariable name="Mc" valueReference="18" causality="parameter" variability="fixed"
+      description="Total cargo mass, split equally between the two layers">
+    <Real unit="kg" min="1" max="20000" start="3000"/>
+  </ScalarVariable>
+  <ScalarVariable name="cargo_length" valueReference="19" causality="parameter" variability="fixed"
+      description="Length (along x) of one cargo layer, a uniform box">
+    <Real unit="m" min="0.01" max="20" start="4.0"/>
+  </ScalarVariable>
+  <ScalarVariable name="cargo_width" valueReference="20" causality="parameter" variability="fixed"
+      description="Width (along y) of one cargo layer">
+    <Real unit="m" min="0.01" max="5" start="1.6"/>
+  </ScalarVariable>
+  <ScalarVariable name="cargo_height" valueReference="21" causality="parameter" variability="fixed"
+      description="Height of one cargo layer">
+    <Real unit="m" min="0.01" max="5" start="1.0"/>
+  </ScalarVariable>
+  <ScalarVariable name="L9" valueReference="22" causality="parameter" variability="fixed"
+      description="Longitudinal distance from the body centre of mass back to the cargo centre of mass">
+    <Real unit="m" min="-10" max="10" start="2.1"/>
+  </ScalarVariable>
+  <ScalarVariable name="Mb" valueReference="23" causality="parameter" variability="fixed"
+      description="Vehicle body (sprung) mass">
+    <Real unit="kg" min="1" max="1e5" start="3400"/>
+  </ScalarVariable>
+  <ScalarVariable name="Ms" valueReference="24" causality="parameter" variability="fixed"
+      description="Driver seat and occupant mass">
+    <Real unit="kg" min="1" max="1000" start="150"/>
+  </ScalarVariable>
+  <ScalarVariable name="Mfl" valueReference="25" causality="parameter" variability="fixed"
+      description="Front-left unsprung mass">
+    <Real unit="kg" min="1" max="1e4" start="325"/>
+  </ScalarVariable>
+  <ScalarVariable name="Mfr" valueReference="26" causality="parameter" variability="fixed"
+      description="Front-right unsprung mass">
+    <Real unit="kg" min="1" max="1e4" start="325"/>
+  </ScalarVariable>
+  <ScalarVariable name="Mrl" valueReference="27" causality="parameter" variability="fixed"
+      description="Rear-left unsprung mass">
+    <Real unit="kg" min="1" max="1e4" start="525"/>
+  </ScalarVariable>
+  <ScalarVariable name="Mrr" valueReference="28" causality="parameter" variability="fixed"
+      description="Rear-right unsprung mass">
+    <Real unit="kg" min="1" max="1e4" start="525"/>
+  </ScalarVariable>
+  <ScalarVariable name="Ib_pitch" valueReference="29" causality="parameter" variability="fixed"
+      description="Body pitch moment of inertia (the paper&#x27;s Ibx)">
+    <Real unit="kg.m2" min="1" max="1e6" start="11970"/>
+  </ScalarVariable>
+  <ScalarVariable name="Ib_roll" valueReference="30" causality="parameter" variability="fixed"
+      description="Body roll moment of inertia (the paper&#x27;s Iby)">
+    <Real unit="kg.m2" min="1" max="1e6" start="1023"/>
+  </ScalarVariable>
+  <ScalarVariable name="Ks" valueReference="31" causality="parameter" variability="fixed"
+      description="Seat stiffness">
+    <Real unit="N/m" min="1" max="1e7" start="8e3"/>
+  </ScalarVariable>
+  <ScalarVariable name="Cs" valueReference="32" causality="parameter" variability="fixed"
+      description="Seat damping">
+    <Real unit="N.s/m" min="0" max="1e6" start="1e3"/>
+  </ScalarVariable>
+  <ScalarVariable name="Kfl" valueReference="33" causality="parameter" variability="fixed"
+      description="Front-left leaf spring stiffness">
+    <Real unit="N/m" min="1" max="1e8" start="1.7e5"/>
+  </ScalarVariable>
+  <ScalarVariable name="Kfr" valueReference="34" causality="parameter" variability="fixed"
+      description="Front-right leaf spring stiffness">
+    <Real unit="N/m" min="1" max="1e8" start="1.7e5"/>
+  </ScalarVariable>
+  <ScalarVariable name="Krl" valueReference="35" causality="parameter" variability="fixed"
+      description="Rear-left leaf spring stiffness (used when rearSuspension = leaf)">
+    <Real unit="N/m" min="1" max="1e8" start="4.8e5"/>
+  </ScalarVariable>
+  <ScalarVariable name="Krr" valueReference="36" causality="parameter" variability="fixed"
+      description="Rear-right leaf spring stiffness (used when rearSuspension = leaf)">
+    <Real unit="N/m" min="1" max="1e8" start="4.8e5"/>
+  </ScalarVariable>
+  <ScalarVariable name="Cfl" valueReference="37" causality="parameter" variability="fixed"
+      description="Front-left suspension damper">
+    <Real unit="N.s/m" min="0" max="1e7" start="7e3"/>
+  </ScalarVariable>
+  <ScalarVariable name="Cfr" valueReference="38" causality="parameter" variability="fixed"
+      description="Front-right suspension damper">
+    <Real unit="N.s/m" min="0" max="1e7" start="7e3"/>
+  </ScalarVariable>
+  <ScalarVariable name="Crl" valueReference="39" causality="parameter" variability="fixed"
+      description="Rear-left suspension damper (both suspension types)">
+    <Real unit="N.s/m" min="0" max="1e7" start="1.4e4"/>
+  </ScalarVariable>
+  <ScalarVariable name="Crr" valueReference="40" causality="parameter" variability="fixed"
+      description="Rear-right suspension damper (both suspension types)">
+    <Real unit="N.s/m" min="0" max="1e7" start="1.4e4"/>
+  </ScalarVariable>
+  <ScalarVariable name="Ktfl" valueReference="41" causality="parameter" variability="fixed"
+      description="Front-left tyre vertical stiffness">
+    <Real unit="N/m" min="1" max="1e9" start="9.6e5"/>
+  </ScalarVariable>
+  <ScalarVariable name="Ktfr" valueReference="42" causality="parameter" variability="fixed"
+      description="Front-right tyre vertical stiffness">
+    <Real unit="N/m" min="1" max="1e9" start="9.6e5"/>
+  </ScalarVariable>
+  <ScalarVariable name="Ktrl" valueReference="43" causality="parameter" variability="fixed"
+      description="Rear-left tyre vertical stiffness">
+    <Real unit="N/m" min="1" max="1e9" start="1.92e6"/>
+  </ScalarVariable>
+  <ScalarVariable name="Ktrr" valueReference="44" causality="parameter" variability="fixed"
+      description="Rear-right tyre vertical stiffness">
+    <Real unit="N/m" min="1" max="1e9" start="1.92e6"/>
+  </ScalarVariable>
+  <ScalarVariable name="Ctfl" valueReference="45" causality="parameter" variability="fixed"
+      description="Front-left tyre damping">
+    <Real unit="N.s/m" min="0" max="1e6" start="0"/>
+  </ScalarVariable>
+  <ScalarVariable name="Ctfr" valueReference="46" causality="parameter" variability="fixed"
+      description="Front-right tyre damping">
+    <Real unit="N.s/m" min="0" max="1e6" start="0"/>
+  </ScalarVariable>
+  <ScalarVariable name="Ctrl" valueReference="47" causality="parameter" variability="fixed"
+      description="Rear-left tyre damping">
+    <Real unit="N.s/m" min="0" max="1e6" start="0"/>
+  </ScalarVariable>
+  <ScalarVariable name="Ctrr" valueReference="48" causality="parameter" variability="fixed"
+      description="Rear-right tyre damping">
+    <Real unit="N.s/m" min="0" max="1e6" start="0"/>
+  </ScalarVariable>
+  <ScalarVariable name="L1" valueReference="49" causality="parameter" variability="fixed"
+      description="Longitudinal distance from the front axle to the body centre of mass (pitch axis)">
+    <Real unit="m" min="0.01" max="20" start="2.2"/>
+  </ScalarVariable>
+  <ScalarVariable name="L2" valueReference="50" causality="parameter" variability="fixed"
+      description="Longitudinal distance from the rear axle to the body centre of mass (pitch axis)">
+    <Real unit="m" min="0.01" max="20" start="4.3"/>
+  </ScalarVariable>
+  <ScalarVariable name="L3" valueReference="51" causality="parameter" variability="fixed"
+      description="Lateral distance from a front suspension to the body centre of mass (roll axis)">
+    <Real unit="m" min="0.01" max="5" start="0.97"/>
+  </ScalarVariable>
+  <ScalarVariable name="L4" valueReference="52" causality="parameter" variability="fixed"
+      description="Lateral distance from a rear suspension to the body centre of mass (roll axis)">
+    <Real unit="m" min="0.01" max="5" start="0.93"/>
+  </ScalarVariable>
+  <ScalarVariable name="L5" valueReference="53" causality="parameter" variability="fixed"
+      description="Lateral distance (to the left) from the body centre of mass to the seat attachment">
+    <Real unit="m" min="-5" max="5" start="0.1"/>
+  </ScalarVariable>
+  <ScalarVariable name="L6" valueReference="54" causality="parameter" variability="fixed"
+      description="Longitudinal distance (forward) from the body centre of mass to the seat attachment">
+    <Real unit="m" min="-20" max="20" start="0.3"/>
+  </ScalarVariable>
+  <ScalarVariable name="A0" valueReference="55" causality="parameter" variability="fixed"
+      description="Air spring effective area at static equilibrium (two springs per rear side)">
+    <Real unit="m2" min="1e-4" max="1" start="0.01667"/>
+  </ScalarVariable>
+  <ScalarVariable name="gamma" valueReference="56" causality="parameter" variability="fixed"
+      description="Gas polytropic index">
+    <Real min="1" max="1.67" start="1.4"/>
+  </ScalarVariable>
+  <ScalarVariable name="nu" valueReference="57" causality="parameter" variability="fixed"
+      description="Derivative of the main-chamber volume with respect to the compression h">
+    <Real unit="m2" min="0" max="1" start="0.01686"/>
+  </ScalarVariable>
+  <ScalarVariable name="alpha" valueReference="58" causality="parameter" variability="fixed"
+      description="Derivative of the effective area with respect to the compression h (negative, so the area stiffness KA is positive)">
+    <Real unit="m" min="-10" max="0" start="-0.1138"/>
+  </ScalarVariable>
+  <ScalarVariable name="V10" valueReference="59" causality="parameter" variability="fixed"
+      description="Main-chamber volume at static equilibrium">
+    <Real unit="m3" min="1e-5" max="1" start="0.00292"/>
+  </ScalarVariable>
+  <ScalarVariable name="V20" valueReference="60" causality="parameter" variability="fixed"
+      description="Auxiliary-chamber volume">
+    <Real unit="m3" min="1e-5" max="1" start="0.012"/>
+  </ScalarVariable>
+  <ScalarVariable name="R" valueReference="61" causality="parameter" variability="fixed"
+      description="Specific gas constant of air">
+    <Real unit="J/(kg.K)" min="1" max="1e4" start="286.9"/>
+  </ScalarVariable>
+  <ScalarVariable name="T0" valueReference="62" causality="parameter" variability="fixed"
+      description="Gas temperature">
+    <Real unit="K" min="1" max="1000" start="293"/>
+  </ScalarVariable>
+  <ScalarVariable name="PA" valueReference="63" causality="parameter" variability="fixed"
+      description="Atmospheric pressure">
+    <Real unit="Pa" min="0" max="1e6" start="0.10e6"/>
+  </ScalarVariable>
+  <ScalarVariable name="rk4_step" valueReference="64" causality="parameter" variability="fixed"
+      description="Largest internal step of the rk4 integrator (a communication step is split into equal sub-steps no longer than this)">
+    <Real unit="s" min="1e-6" max="1" start="0.0025"/>
+  </ScalarVariable>
+  <ScalarVariable name="rearSuspension" valueReference="65" causality="parameter" variability="fixed"
+      description="Rear suspension type: air (frequency-dependent air springs) or leaf (the paper&#x27;s baseline)">
+    <Enumeration declaredType="SuspensionType" start="1"/>
+  </ScalarVariable>
+  <ScalarVariable name="integrator" valueReference="66" causality="parameter" variability="fixed"
+      description="Integration scheme: exact (matrix-exponential discretization of each communication step) or rk4 (fixed-step classical Runge-Kutta)">
+    <Enumeration declaredType="Integrator" start="1"/>
+  </ScalarVariable>
+  <ScalarVariable name="P10_static" valueReference="67" causality="calculatedParameter" variability="fixed" initial="calculated"
+      description="Main-chamber pressure that carries the static rear load for the current masses and geometry (g = 9.81 m/s2)">
+    <Real unit="Pa"/>
+  </ScalarVariable>
+  <ScalarVariable name="Ic_pitch" valueReference="68" causality="calculatedParameter" variability="fixed" initial="calculated"
+      description="Pitch moment of inertia of one cargo layer (uniform box of mass Mc/2)">
+    <Real unit="kg.m2"/>
+  </ScalarVariable>
+  <ScalarVariable name="Ic_roll" valueReference="69" causality="calculatedParameter" variability="fixed" initial="calculated"
+      description="Roll moment of inertia of one cargo layer (uniform box of mass Mc/2)">
+    <Real unit="kg.m2"/>
+  </ScalarVariable>
+  <ScalarVariable name="p1_rl" valueReference="70" causality="local" variability="continuous" initial="calculated"
+      description="Absolute main-chamber pressure of the rear-left air springs (P10 in leaf mode, where no air spring is fitted)">
+    <Real unit="Pa"/>
+  </ScalarVariable>
+  <ScalarVariable name="p2_rl" valueReference="71" causality="local" variability="continuous" initial="calculated"
+      description="Absolute auxiliary-chamber pressure of the rear-left air springs (P10 in leaf mode)">
+    <Real unit="Pa"/>
+  </ScalarVariable>
+  <ScalarVariable name="p1_rr" valueReference="72" causality="local" variability="continuous" initial="calculated"
+      description="Absolute main-chamber pressure of the rear-right air springs (P10 in leaf mode, where no air spring is fitted)">
+    <Real unit="Pa"/>
+  </ScalarVariable>
+  <ScalarVariable name="p2_rr" valueReference="73" causality="local" variability="continuous" initial="calculated"
+      description="Absolute auxiliary-chamber pressure of the rear-right air springs (P10 in leaf mode)">
+    <Real unit="Pa"/>
+  </ScalarVariable>
+  <ScalarVariable name="h_fl" valueReference="74" causality="local" variability="continuous" initial="calculated"
+      description="Compression of the front-left suspension (body corner minus wheel moves down: positive), from static equilibrium">
+    <Real unit="m"/>
+  </ScalarVariable>
+  <ScalarVariable name="h_fr" valueReference="75" causality="local" variability="continuous" initial="calculated"
+      description="Compression of the front-right suspension (body corner minus wheel moves down: positive), from static equilibrium">
+    <Real unit="m"/>
+  </ScalarVariable>
+  <ScalarVariable name="h_rl" valueReference="76" causality="local" variability="continuous" initial="calculated"
+      description="Compression of the rear-left suspension (body corner minus wheel moves down: positive), from static equilibrium">
+    <Real unit="m"/>
+  </ScalarVariable>
+  <ScalarVariable name="h_rr" valueReference="77" causality="local" variability="continuous" initial="calculated"
+      description="Compression of the rear-right suspension (body corner minus wheel moves down: positive), from static equilibrium">
+    <Real unit="m"/>
+  </ScalarVariable>
+  <ScalarVariable name="wheel_fl_z" valueReference="78" causality="local" variability="continuous" initial="calculated"
+      description="Vertical displacement of the front-left wheel from static equilibrium">
+    <Real unit="m"/>
+  </ScalarVariable>
+  <ScalarVariable name="wheel_fr_z" valueReference="79" causality="local" variability="continuous" initial="calculated"
+      description="Vertical displacement of the front-right wheel from static equilibrium">
+    <Real unit="m"/>
+  </ScalarVariable>
+  <ScalarVariable name="wheel_rl_z" valueReference="80" causality="local" variability="continuous" initial="calculated"
+      description="Vertical displacement of the rear-left wheel from static equilibrium">
+    <Real unit="m"/>
+  </ScalarVariable>
+  <ScalarVariable name="wheel_rr_z" valueReference="81" causality="local" variability="continuous" initial="calculated"
+      description="Vertical displacement of the rear-right wheel from static equilibrium">
+    <Real unit="m"/>
+  </ScalarVariable>
+  <ScalarVariable name="seat_z" valueReference="82" causality="local" variability="continuous" initial="calculated"
+      description="Vertical displacement of the seat from static equilibrium">
+    <Real unit="m"/>
+  </ScalarVariable>
+  <ScalarVariable name="body_z" valueReference="83" causality="local" variability="continuous" initial="calculated"
+      description="Vertical displacement of the body (floor) from static equilibrium">
+    <Real unit="m"/>
+  </ScalarVariable>
+  <ScalarVariable name="body_pitch" valueReference="84" causality="local" variability="continuous" initial="calculated"
+      description="Pitch angle (positive nose-down) of the body (floor) from static equilibrium">
+    <Real unit="rad"/>
+  </ScalarVariable>
+  <ScalarVariable name="body_roll" valueReference="85" causality="local" variability="continuous" initial="calculated"
+      description="Roll angle (positive left side up) of the body (floor) from static equilibrium">
+    <Real unit="rad"/>
+  </ScalarVariable>
+  <ScalarVariable name="cargo1_z" valueReference="86" causality="local" variability="continuous" initial="calculated"
+      description="Vertical displacement of the lower cargo layer from static equilibrium">
+    <Real unit="m"/>
+  </ScalarVariable>
+  <ScalarVariable name="cargo1_pitch" valueReference="87" causality="local" variability="continuous" initial="calculated"
+      description="Pitch angle (positive nose-down) of the lower cargo layer from static equilibrium">
+    <Real unit="rad"/>
+  </ScalarVariable>
+  <ScalarVariable name="cargo1_roll" valueReference="88" causality="local" variability="continuous" initial="calculated"
+      description="Roll angle (positive left side up) of the lower cargo layer from static equilibrium">
+    <Real unit="rad"/>
+  </ScalarVariable>
+  <ScalarVariable name="cargo2_z" valueReference="89" causality="local" variability="continuous" initial="calculated"
+      description="Vertical displacement of the upper cargo layer from static equilibrium">
+    <Real unit="m"/>
+  </ScalarVariable>
+  <ScalarVariable name="cargo2_pitch" valueReference="90" causality="local" variability="continuous" initial="calculated"
+      description="Pitch angle (positive nose-down) of the upper cargo layer from static equilibrium">
+    <Real unit="rad"/>
+  </ScalarVariable>
+  <ScalarVariable name="cargo2_roll" valueReference="91" causality="local" variability="continuous" initial="calculated"
+      description="Roll angle (positive left side up) of the upper cargo layer from static equilibrium">
+    <Real unit="rad"/>
+  </ScalarVariable>
+  <ScalarVariable name="wheel_fl_z_vel" valueReference="92" causality="local" variability="continuous" initial="calculated"
+      description="Vertical velocity of the front-left wheel">
+    <Real unit="m/s"/>
+  </ScalarVariable>
+  <ScalarVariable name="wheel_fr_z_vel" valueReference="93" causality="local" variability="continuous" initial="calculated"
+      description="Vertical velocity of the front-right wheel">
+    <Real unit="m/s"/>
+  </ScalarVariable>
+  <ScalarVariable name="wheel_rl_z_vel" valueReference="94" causality="local" variability="continuous" initial="calculated"
+      description="Vertical velocity of the rear-left wheel">
+    <Real unit="m/s"/>
+  </ScalarVariable>
+  <ScalarVariable name="wheel_rr_z_vel" valueReference="95" causality="local" variability="continuous" initial="calculated"
+      description="Vertical velocity of the rear-right wheel">
+    <Real unit="m/s"/>
+  </ScalarVariable>
+  <ScalarVariable name="seat_z_vel" valueReference="96" causality="local" variability="continuous" initial="calculated"
+      description="Vertical velocity of the seat">
+    <Real unit="m/s"/>
+  </ScalarVariable>
+  <ScalarVariable name="body_z_vel" valueReference="97" causality="local" variability="continuous" initial="calculated"
+      description="Vertical velocity of the body (floor)">
+    <Real unit="m/s"/>
+  </ScalarVariable>
+  <ScalarVariable name="body_pitch_vel" valueReference="98" causality="local" variability="continuous" initial="calculated"
+      description="Pitch rate (positive nose-down) of the body (floor)">
+    <Real unit="rad/s"/>
+  </ScalarVariable>
+  <ScalarVariable name="body_roll_vel" valueReference="99" causality="local" variability="continuous" initial="calculated"
+      description="Roll rate (positive left side up) of the body (floor)">
+    <Real unit="rad/s"/>
+  </ScalarVariable>
+  <ScalarVariable name="cargo1_z_vel" valueReference="100" causality="local" variability="continuous" initial="calculated"
+      description="Vertical velocity of the lower cargo layer">
+    <Real unit="m/s"/>
+  </ScalarVariable>
+  <ScalarVariable name="cargo1_pitch_vel" valueReference="101" causality="local" variability="continuous" initial="calculated"
+      description="Pitch rate (positive nose-down) of the lower cargo layer">
+    <Real unit="rad/s"/>
+  </ScalarVariable>
+  <ScalarVariable name="cargo1_roll_vel" valueReference="102" causality="local" variability="continuous" initial="calculated"
+      description="Roll rate (positive left side up) of the lower cargo layer">
+    <Real unit="rad/s"/>
+  </ScalarVariable>
+  <ScalarVariable name="cargo2_z_vel" valueReference="103" causality="local" variability="continuous" initial="calculated"
+      description="Vertical velocity of the upper cargo layer">
+    <Real unit="m/s"/>
+  </ScalarVariable>
+  <ScalarVariable name="cargo2_pitch_vel" valueReference="104" causality="local" variability="continuous" initial="calculated"
+      description="Pitch rate (positive nose-down) of the upper cargo layer">
+    <Real unit="rad/s"/>
+  </ScalarVariable>
+  <ScalarVariable name="cargo2_roll_vel" valueReference="105" causality="local" variability="continuous" initial="calculated"
+      description="Roll rate (positive left side up) of the upper cargo layer">
+    <Real unit="rad/s"/>
+  </ScalarVariable>
+  </ModelVariables>
+
+</fmiModelDescription>

@@ -1,0 +1,37 @@
+//! A generic FMI 2.0 Co-Simulation layer: the state machine, logging, value-reference checks
+//! and the C API. It knows a model only through the [`Model`] trait and its variable table.
+
+pub mod ffi;
+pub mod instance;
+pub mod logger;
+pub mod state_machine;
+pub mod types;
+pub mod variables;
+
+pub use instance::Instance;
+pub use variables::{Causality, ValueType, Variability, Variable};
+
+/// Why a model refused a call; the FMI layer logs it with the function's name.
+pub type ModelResult<T> = Result<T, String>;
+
+/// What a model provides to the FMI layer. Value references reaching these methods have been
+/// checked against [`Model::VARIABLES`]: they exist, have the right type and may be set now,
+/// and set values are finite and inside their declared range.
+pub trait Model: Sized {
+    /// Identifies the variable table; a host that asks for another one is refused.
+    const GUID: &'static str;
+    /// Indexed by value reference.
+    const VARIABLES: &'static [Variable];
+
+    /// A model with every variable at its start value.
+    fn new() -> Self;
+    fn get_real(&mut self, vr: u32) -> ModelResult<f64>;
+    fn set_real(&mut self, vr: u32, value: f64) -> ModelResult<()>;
+    /// Integer and Enumeration variables.
+    fn get_integer(&mut self, vr: u32) -> ModelResult<i32>;
+    fn set_integer(&mut self, vr: u32, value: i32) -> ModelResult<()>;
+    /// The end of initialization: from here on, fixed parameters are frozen.
+    fn exit_initialization(&mut self) -> ModelResult<()>;
+    /// Advances the model by h (time itself is kept by the FMI layer).
+    fn do_step(&mut self, h: f64) -> ModelResult<()>;
+}

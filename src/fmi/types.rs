@@ -1,0 +1,51 @@
+//! The C types of the FMI 2.0 API (fmi2TypesPlatform.h and fmi2FunctionTypes.h).
+
+use std::ffi::{c_char, c_int, c_void};
+
+pub type Component = *mut c_void;
+pub type ComponentEnvironment = *mut c_void;
+pub type FmuStatePtr = *mut c_void;
+pub type ValueReference = u32;
+pub type Real = f64;
+pub type Integer = c_int;
+pub type Boolean = c_int;
+pub type FmiString = *const c_char;
+pub type Byte = c_char;
+
+pub const FMI_TRUE: Boolean = 1;
+pub const FMI_FALSE: Boolean = 0;
+
+/// fmi2Status, ordered by severity.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Status {
+    Ok = 0,
+    Warning = 1,
+    Discard = 2,
+    Error = 3,
+    Fatal = 4,
+    Pending = 5,
+}
+
+/// fmi2Type: only Co-Simulation is offered.
+pub const CO_SIMULATION: c_int = 1;
+
+/// fmi2StatusKind.
+pub const DO_STEP_STATUS: c_int = 0;
+pub const PENDING_STATUS: c_int = 1;
+pub const LAST_SUCCESSFUL_TIME: c_int = 2;
+pub const TERMINATED: c_int = 3;
+
+/// fmi2CallbackLogger: printf-like, so the message is always passed as a format with every
+/// `%` doubled and no arguments.
+pub type Logger = unsafe extern "C" fn(ComponentEnvironment, FmiString, Status, FmiString, FmiString, ...);
+
+#[repr(C)]
+#[derive(Clone, Copy)]
+pub struct CallbackFunctions {
+    pub logger: Option<Logger>,
+    pub allocate_memory: Option<unsafe extern "C" fn(usize, usize) -> *mut c_void>,
+    pub free_memory: Option<unsafe extern "C" fn(*mut c_void)>,
+    pub step_finished: Option<unsafe extern "C" fn(ComponentEnvironment, Status)>,
+    pub component_environment: ComponentEnvironment,
+}

@@ -1,0 +1,14 @@
+//! The physics of the vehicle–cargo coupling model (MODEL.md). Knows nothing of FMI.
+
+pub mod air_spring;
+pub mod dof;
+pub mod elements;
+pub mod exact;
+pub mod params;
+pub mod rk4;
+pub mod simulation;
+pub mod state_space;
+
+pub use params::{Integrator, ParamError, Params, Suspension};
+pub use simulation::Simulation;
+pub use state_space::Inputs;

@@ -1,0 +1,187 @@
+//! A running model: the state, the current discretization and the integrator.
+
+use super::dof::{self, N};
+use super::elements::Vector14;
+use super::exact::ExactStep;
+use super::params::{Integrator, ParamError, Params};
+use super::rk4;
+use super::state_space::{Inputs, StateSpace};
+use nalgebra::DVector;
+
+#[derive(Clone, Debug)]
+pub struct Simulation {
+    params: Params,
+    ss: StateSpace,
+    x: DVector<f64>,
+    scratch: DVector<f64>,
+    /// The discretization of the last step size (rebuilt when h or a parameter changes).
+    exact: Option<ExactStep>,
+}
+
+impl Simulation {
+    /// Starts at static equilibrium for the road elevations q.
+    pub fn at_equilibrium(params: Params, q: &Inputs) -> Result<Self, ParamError> {
+        params.validate()?;
+        let ss = StateSpace::new(&params);
+        let x = ss.equilibrium(q);
+        let scratch = x.clone();
+        Ok(Simulation { params, ss, x, scratch, exact: None })
+    }
+
+    pub fn params(&self) -> &Params {
+        &self.params
+    }
+
+    pub fn state_space(&self) -> &StateSpace {
+        &self.ss
+    }
+
+    pub fn state(&self) -> &DVector<f64> {
+        &self.x
+    }
+
+    /// Changes parameters mid-run (e.g. the orifice resistance): the state stays continuous.
+    /// The suspension type fixes the state layout, so it cannot change here.
+    pub fn retune(&mut self, params: Params) -> Result<(), ParamError> {
+        params.validate()?;
+        assert_eq!(params.rear_suspension, self.params.rear_suspension, "the suspension type is fixed during a run");
+        self.ss = StateSpace::new(&params);
+        self.params = params;
+        self.exact = None;
+        Ok(())
+    }
+
+    /// Advances by h with inputs q(τ) = q0 + τ·slope.
+    pub fn step(&mut self, h: f64, q0: &Inputs, slope: &Inputs) {
+        match self.params.integrator {
+            Integrator::Exact => {
+                if self.exact.as_ref().is_none_or(|e| e.h != h) {
+                    self.exact = Some(ExactStep::new(&self.ss, h));
+                }
+                let exact = self.exact.as_ref().unwrap();
+                exact.advance(&mut self.x, &mut self.scratch, q0, slope);
+            }
+            Integrator::Rk4 => rk4::advance(&self.ss, &mut self.x, h, self.params.rk4_step, q0, slope),
+        }
+    }
+
+    /// Z̈ of the 14 degrees of freedom for the current inputs.
+    pub fn accelerations(&self, q: &Inputs, q_rate: &Inputs) -> Vector14 {
+        let xdot = self.ss.derivative(&self.x, q, q_rate);
+        Vector14::from_fn(|i, _| xdot[N + i])
+    }
+
+    /// Vertical acceleration of the floor point under the cargo centre, at x = −L9.
+    pub fn floor_acc_under_cargo(&self, zdd: &Vector14) -> f64 {
+        zdd[dof::BODY_Z] + self.params.l9 * zdd[dof::BODY_PITCH]
+    }
+
+    /// Absolute chamber pressures (p1, p2) of the rear-left and rear-right air springs; P10
+    /// with leaf springs, where no air spring is fitted.
+    pub fn pressures(&self) -> [(f64, f64); 2] {
+        self.ss.pressure_deviations(&self.x).map(|(p1, p2)| (self.params.p10 + p1, self.params.p10 + p2))
+    }
+
+    /// Suspension compressions (q1–q4 order).
+    pub fn compressions(&self) -> Inputs {
+        self.ss.compressions(&self.x)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::params::Suspension;
+
+    fn road(t: f64) -> Inputs {
+        Inputs::from_column_slice(&[
+            0.01 * (2.0 * t).sin(),
+            0.008 * (9.0 * t).sin(),
+            0.005 * (15.0 * t + 1.0).sin() + if t > 0.3 { 0.01 } else { 0.0 },
+            0.012 * (40.0 * t).cos(),
+        ])
+    }
+
+    fn run(params: Params, steps: &[f64]) -> DVector<f64> {
+        let mut sim = Simulation::at_equilibrium(params, &road(0.0)).unwrap();
+        let mut t = 0.0;
+        for &h in steps {
+            sim.step(h, &road(t), &Inputs::zeros());
+            t += h;
+        }
+        sim.state().clone()
+    }
+
+    fn rel_diff(a: &DVector<f64>, b: &DVector<f64>) -> f64 {
+        (a - b).amax() / b.amax()
+    }
+
+    #[test]
+    fn one_exact_step_of_2h_equals_two_of_h() {
+        for rear in [Suspension::Air, Suspension::Leaf] {
+            let p = Params { rear_suspension: rear, ..Params::default() };
+            let sim0 = Simulation::at_equilibrium(p, &Inputs::zeros()).unwrap();
+            let q = Inputs::from_column_slice(&[0.01, 0.0, -0.02, 0.005]);
+            let (mut one, mut two) = (sim0.clone(), sim0);
+            one.step(0.01, &q, &Inputs::zeros());
+            two.step(0.005, &q, &Inputs::zeros());
+            two.step(0.005, &q, &Inputs::zeros());
+            assert!(rel_diff(one.state(), two.state()) < 1e-12, "{rear:?}: {}", rel_diff(one.state(), two.state()));
+        }
+    }
+
+    #[test]
+    fn a_linear_input_step_equals_fine_held_substeps() {
+        let sim0 = Simulation::at_equilibrium(Params::default(), &Inputs::zeros()).unwrap();
+        let slope = Inputs::from_column_slice(&[0.5, -0.2, 0.1, 0.3]);
+        let (mut foh, mut zoh) = (sim0.clone(), sim0);
+        foh.step(0.01, &Inputs::zeros(), &slope);
+        let n = 2000;
+        for k in 0..n {
+            let mid = slope * ((k as f64 + 0.5) * 0.01 / n as f64);
+            zoh.step(0.01 / n as f64, &mid, &Inputs::zeros());
+        }
+        assert!(rel_diff(zoh.state(), foh.state()) < 1e-6, "{}", rel_diff(zoh.state(), foh.state()));
+    }
+
+    #[test]
+    fn rk4_converges_to_the_exact_integrator() {
+        let steps = vec![0.0025; 400];
+        let exact = run(Params::default(), &steps);
+        let errors: Vec<f64> = [0.0025, 0.00125, 0.000625]
+            .iter()
+            .map(|&s| {
+                rel_diff(&run(Params { integrator: Integrator::Rk4, rk4_step: s, ..Params::default() }, &steps), &exact)
+            })
+            .collect();
+        assert!(errors[0] < 1e-2, "{errors:?}");
+        // Fourth order: halving the step divides the error by about 16.
+        assert!(errors[0] / errors[1] > 10.0 && errors[1] / errors[2] > 10.0, "{errors:?}");
+    }
+
+    #[test]
+    fn a_quiet_road_stays_at_rest_for_an_hour() {
+        let q = Inputs::from_column_slice(&[0.02, -0.01, 0.0, 0.03]);
+        let mut sim = Simulation::at_equilibrium(Params::default(), &q).unwrap();
+        let start = sim.state().clone();
+        for _ in 0..3600 {
+            sim.step(1.0, &q, &Inputs::zeros());
+        }
+        // Only rounding may move it: the conserved pneumatic mode must not let the state wander.
+        let drift = (sim.state() - &start).amax() / start.amax();
+        assert!(drift < 1e-9, "{drift}");
+    }
+
+    #[test]
+    fn retuning_rf_keeps_the_state_and_changes_the_response() {
+        let q = Inputs::from_column_slice(&[0.01, 0.0, 0.0, 0.0]);
+        let mut a = Simulation::at_equilibrium(Params::default(), &Inputs::zeros()).unwrap();
+        a.step(0.1, &q, &Inputs::zeros());
+        let mut b = a.clone();
+        b.retune(Params { rf: 8e6, ..Params::default() }).unwrap();
+        assert_eq!(a.state(), b.state());
+        a.step(0.1, &q, &Inputs::zeros());
+        b.step(0.1, &q, &Inputs::zeros());
+        assert!(rel_diff(a.state(), b.state()) > 1e-3);
+    }
+}

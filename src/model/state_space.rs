@@ -1,0 +1,220 @@
+//! The linear state-space model ẋ = A·x + Bq·q + Bq̇·q̇ of MODEL.md.
+//!
+//! x = [Z (14), Ż (14), and with air springs p1_rl, p2_rl, p1_rr, p2_rr]. The pressures are held
+//! in MPa, not Pa: that balances A (displacements are millimetres, pressures kilopascals), which
+//! keeps the matrix exponential accurate.
+
+use super::air_spring::AirSpring;
+use super::dof::{self, N};
+use super::elements::{self, Matrix14, Vector14};
+use super::params::{Params, Suspension};
+use nalgebra::{DMatrix, DVector, SVector};
+
+/// Pascal per unit of a pressure state.
+pub const PRESSURE_UNIT: f64 = 1e6;
+
+/// Suspensions (q1–q4 order) carried by air springs when the rear is pneumatic.
+const AIR_CORNERS: [usize; 2] = [2, 3];
+
+/// Four road inputs, in q1–q4 order.
+pub type Inputs = SVector<f64, 4>;
+
+#[derive(Clone, Debug)]
+pub struct StateSpace {
+    pub a: DMatrix<f64>,
+    /// Response to the road elevations q.
+    pub bq: DMatrix<f64>,
+    /// Response to the road velocities q̇ (non-zero only with tyre damping).
+    pub bqd: DMatrix<f64>,
+    pub geometry: [Vector14; 4],
+    pub air: Option<AirSpring>,
+    k_static: Matrix14,
+    tyre_stiffness: Inputs,
+}
+
+/// Index of the main-chamber state of air corner j (0 = rear-left, 1 = rear-right); p2 follows it.
+pub fn pressure_state(j: usize) -> usize {
+    2 * N + 2 * j
+}
+
+impl StateSpace {
+    /// Assembles the model for a validated parameter set.
+    pub fn new(p: &Params) -> Self {
+        let (k, c) = elements::assemble(&elements::elements(p));
+        let m = elements::masses(p);
+        let geometry = elements::suspension_geometry(p);
+        let air = (p.rear_suspension == Suspension::Air).then(|| AirSpring::new(p));
+        let n = 2 * N + if air.is_some() { 4 } else { 0 };
+
+        // Suspension springs: the stiffness each presents to the coordinates, at high
+        // frequency (in A; the air spring's pneumatic part is in its states) and statically.
+        let leaf = [p.kfl, p.kfr, p.krl, p.krr];
+        let mut k_dyn = k;
+        let mut k_static = k;
+        for (i, g) in geometry.iter().enumerate() {
+            let outer = g * g.transpose();
+            let (dynamic, fixed) = match air {
+                Some(a) if AIR_CORNERS.contains(&i) => (2.0 * a.ka, 2.0 * a.static_stiffness()),
+                _ => (leaf[i], leaf[i]),
+            };
+            k_dyn += dynamic * outer;
+            k_static += fixed * outer;
+        }
+
+        let minv = m.map(|x| 1.0 / x);
+        let mut a = DMatrix::zeros(n, n);
+        a.view_mut((0, N), (N, N)).fill_with_identity();
+        a.view_mut((N, 0), (N, N)).copy_from(&(-Matrix14::from_diagonal(&minv) * k_dyn));
+        a.view_mut((N, N), (N, N)).copy_from(&(-Matrix14::from_diagonal(&minv) * c));
+        if let Some(air) = air {
+            for (j, &i) in AIR_CORNERS.iter().enumerate() {
+                let (p1, p2) = (pressure_state(j), pressure_state(j) + 1);
+                let g = &geometry[i];
+                // Two springs per side push the corner up and the wheel down: −g·2·A0·p1.
+                for r in 0..N {
+                    a[(N + r, p1)] = -minv[r] * g[r] * 2.0 * air.a0 * PRESSURE_UNIT;
+                    a[(p1, N + r)] = air.c_h / PRESSURE_UNIT * g[r];
+                }
+                a[(p1, p1)] = -air.c_1;
+                a[(p1, p2)] = air.c_1;
+                a[(p2, p1)] = air.c_2;
+                a[(p2, p2)] = -air.c_2;
+            }
+        }
+
+        let tyres = elements::tyres(p);
+        let tyre_stiffness = Inputs::from_fn(|w, _| tyres[w].0);
+        let mut bq = DMatrix::zeros(n, 4);
+        let mut bqd = DMatrix::zeros(n, 4);
+        for (w, &i) in dof::WHEELS.iter().enumerate() {
+            bq[(N + i, w)] = tyres[w].0 * minv[i];
+            bqd[(N + i, w)] = tyres[w].1 * minv[i];
+        }
+        StateSpace { a, bq, bqd, geometry, air, k_static, tyre_stiffness }
+    }
+
+    pub fn states(&self) -> usize {
+        self.a.nrows()
+    }
+
+    /// ẋ for inputs q and their rates.
+    pub fn derivative(&self, x: &DVector<f64>, q: &Inputs, q_rate: &Inputs) -> DVector<f64> {
+        &self.a * x + &self.bq * q + &self.bqd * q_rate
+    }
+
+    /// Static equilibrium for constant road elevations q: the suspensions carry the load with
+    /// balanced chambers, everything at rest.
+    pub fn equilibrium(&self, q: &Inputs) -> DVector<f64> {
+        let mut force = Vector14::zeros();
+        for (w, &i) in dof::WHEELS.iter().enumerate() {
+            force[i] = self.tyre_stiffness[w] * q[w];
+        }
+        let z = self.k_static.cholesky().expect("static stiffness is positive definite").solve(&force);
+        let mut x = DVector::zeros(self.states());
+        x.rows_mut(0, N).copy_from(&z);
+        if let Some(air) = self.air {
+            for (j, &i) in AIR_CORNERS.iter().enumerate() {
+                let p = air.balanced_pressure(self.geometry[i].dot(&z)) / PRESSURE_UNIT;
+                x[pressure_state(j)] = p;
+                x[pressure_state(j) + 1] = p;
+            }
+        }
+        x
+    }
+
+    /// Suspension compressions h (q1–q4 order) in state x.
+    pub fn compressions(&self, x: &DVector<f64>) -> Inputs {
+        let z = x.fixed_rows::<N>(0);
+        Inputs::from_fn(|i, _| self.geometry[i].dot(&z))
+    }
+
+    /// Chamber pressure deviations [Pa] (p1, p2) of the rear-left and rear-right springs; zero
+    /// with leaf springs.
+    pub fn pressure_deviations(&self, x: &DVector<f64>) -> [(f64, f64); 2] {
+        std::array::from_fn(|j| match self.air {
+            Some(_) => (x[pressure_state(j)] * PRESSURE_UNIT, x[pressure_state(j) + 1] * PRESSURE_UNIT),
+            None => (0.0, 0.0),
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::{Complex, DMatrix};
+
+    fn inputs(v: [f64; 4]) -> Inputs {
+        Inputs::from_column_slice(&v)
+    }
+
+    #[test]
+    fn sizes() {
+        assert_eq!(StateSpace::new(&Params::default()).states(), 32);
+        let leaf = Params { rear_suspension: Suspension::Leaf, ..Params::default() };
+        assert_eq!(StateSpace::new(&leaf).states(), 28);
+    }
+
+    #[test]
+    fn equal_road_offsets_shift_every_vertical_coordinate_by_the_offset() {
+        for rear in [Suspension::Air, Suspension::Leaf] {
+            let ss = StateSpace::new(&Params { rear_suspension: rear, ..Params::default() });
+            let x = ss.equilibrium(&inputs([0.03; 4]));
+            for i in 0..N {
+                let expected = if dof::VERTICAL.contains(&i) { 0.03 } else { 0.0 };
+                assert!((x[i] - expected).abs() < 1e-12, "{rear:?} coordinate {i}: {}", x[i]);
+            }
+            assert!(x.rows(N, x.len() - N).norm() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn equilibrium_is_at_rest_for_any_offsets() {
+        let ss = StateSpace::new(&Params::default());
+        let q = inputs([0.01, -0.02, 0.005, 0.03]);
+        let x = ss.equilibrium(&q);
+        let xdot = ss.derivative(&x, &q, &Inputs::zeros());
+        assert!(xdot.amax() < 1e-9, "{}", xdot.amax());
+    }
+
+    /// Drive the rear-left compression h harmonically and read F/h from the pneumatic states:
+    /// the transfer function of the state equations must equal MODEL.md's closed form.
+    #[test]
+    fn kair_of_the_state_equations_equals_the_closed_form() {
+        for rf in [0.5e6, 2e6, 8e6] {
+            let ss = StateSpace::new(&Params { rf, ..Params::default() });
+            let air = ss.air.unwrap();
+            let (p1, p2) = (pressure_state(0), pressure_state(0) + 1);
+            // Pneumatic subsystem: d/dt [p1 p2] = P·[p1 p2] + b·ḣ (in MPa).
+            let sub = DMatrix::from_row_slice(2, 2, &[ss.a[(p1, p1)], ss.a[(p1, p2)], ss.a[(p2, p1)], ss.a[(p2, p2)]]);
+            for f in [0.1, 1.0, 5.0, 11.6, 20.0] {
+                let s = Complex::new(0.0, 2.0 * std::f64::consts::PI * f);
+                let mut m = sub.map(|v| Complex::new(-v, 0.0));
+                m[(0, 0)] += s;
+                m[(1, 1)] += s;
+                // (sI − P)·p = b·s·h with b = (c_h/unit, 0): p1 per unit h.
+                let rhs = nalgebra::DVector::from_vec(vec![s * air.c_h / PRESSURE_UNIT, Complex::new(0.0, 0.0)]);
+                let p = m.lu().solve(&rhs).unwrap();
+                let k_states = p[0] * air.a0 * PRESSURE_UNIT + air.ka;
+                let k_closed = air.kair(s);
+                assert!(
+                    (k_states - k_closed).norm() / k_closed.norm() < 1e-12,
+                    "RF {rf} f {f}: {k_states} vs {k_closed}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn the_chambers_conserve_gas() {
+        // V10·ṗ1 + V20·ṗ2 = γ·P10·ν·ḣ, so the combination has a zero eigenvalue in A.
+        let p = Params::default();
+        let ss = StateSpace::new(&p);
+        let (p1, p2) = (pressure_state(1), pressure_state(1) + 1);
+        let g = &ss.geometry[3];
+        for col in 0..ss.states() {
+            let lhs = p.v10 * ss.a[(p1, col)] + p.v20 * ss.a[(p2, col)];
+            let rhs = if (N..2 * N).contains(&col) { p.gamma * p.p10 * p.nu * g[col - N] / PRESSURE_UNIT } else { 0.0 };
+            assert!((lhs - rhs).abs() < 1e-12, "column {col}: {lhs} vs {rhs}");
+        }
+    }
+}
