@@ -8,9 +8,8 @@
 //! arrays valid for the counts given.
 #![allow(clippy::missing_safety_doc)]
 
-use super::instance::Instance;
+use super::instance::{Instance, Snapshot};
 use super::logger::{emit, to_c_string, Log};
-use super::state_machine::Call;
 use super::types::*;
 use super::variables::ValueType;
 use super::Model;
@@ -204,8 +203,156 @@ pub unsafe fn do_step<M: Model>(c: Component, t: Real, h: Real) -> Status {
     with::<M>(c, "fmi2DoStep", |i| i.do_step(t, h))
 }
 
-pub unsafe fn unsupported<M: Model>(c: Component, call: Call, function: &str) -> Status {
-    with::<M>(c, function, |i| i.unsupported(call, function))
+/// Marks a live FMU state handed out by this library.
+const STATE_MAGIC: u64 = 0x5643_5354_4154_4531; // "VCSTATE1"
+
+struct StateSlot<M: Model> {
+    magic: u64,
+    snapshot: Snapshot<M>,
+}
+
+unsafe fn state_slot<'a, M: Model>(s: FmuStatePtr) -> Result<&'a mut StateSlot<M>, String> {
+    let slot = s.cast::<StateSlot<M>>();
+    if slot.is_null() || !slot.is_aligned() || (*slot).magic != STATE_MAGIC {
+        return Err("FMUstate is not a live state of this FMU".into());
+    }
+    Ok(&mut *slot)
+}
+
+/// Stores `snapshot` in `*out`: in the state already there (FMI's reuse), else in a new one.
+unsafe fn store_state<M: Model>(out: *mut FmuStatePtr, snapshot: Snapshot<M>) -> Result<(), String> {
+    if out.is_null() {
+        return Err("FMUstate is NULL".into());
+    }
+    if (*out).is_null() {
+        *out = Box::into_raw(Box::new(StateSlot { magic: STATE_MAGIC, snapshot })).cast();
+    } else {
+        state_slot::<M>(*out)?.snapshot = snapshot;
+    }
+    Ok(())
+}
+
+pub unsafe fn get_fmu_state<M: Model>(c: Component, out: *mut FmuStatePtr) -> Status {
+    with::<M>(c, "fmi2GetFMUstate", |i| match i.get_fmu_state() {
+        Ok(snapshot) => match store_state(out, snapshot) {
+            Ok(()) => Status::Ok,
+            Err(e) => i.fail("fmi2GetFMUstate", &e),
+        },
+        Err(status) => status,
+    })
+}
+
+pub unsafe fn set_fmu_state<M: Model>(c: Component, state: FmuStatePtr) -> Status {
+    with::<M>(c, "fmi2SetFMUstate", |i| match state_slot::<M>(state) {
+        Ok(slot) => i.set_fmu_state(&slot.snapshot),
+        Err(e) => i.fail("fmi2SetFMUstate", &e),
+    })
+}
+
+pub unsafe fn free_fmu_state<M: Model>(c: Component, state: *mut FmuStatePtr) -> Status {
+    with::<M>(c, "fmi2FreeFMUstate", |i| {
+        i.fmu_state_call("fmi2FreeFMUstate", || {
+            if state.is_null() {
+                return Err("FMUstate is NULL".into());
+            }
+            if !(*state).is_null() {
+                let slot = state_slot::<M>(*state)?;
+                slot.magic = 0;
+                drop(Box::from_raw(slot as *mut StateSlot<M>));
+                *state = ptr::null_mut();
+            }
+            Ok(())
+        })
+    })
+}
+
+pub unsafe fn serialized_size<M: Model>(c: Component, state: FmuStatePtr, size: *mut usize) -> Status {
+    with::<M>(c, "fmi2SerializedFMUstateSize", |i| {
+        i.fmu_state_call("fmi2SerializedFMUstateSize", || {
+            let bytes = state_slot::<M>(state)?.snapshot.serialize();
+            *size.as_mut().ok_or("size is NULL")? = bytes.len();
+            Ok(())
+        })
+    })
+}
+
+pub unsafe fn serialize<M: Model>(c: Component, state: FmuStatePtr, out: *mut Byte, size: usize) -> Status {
+    with::<M>(c, "fmi2SerializeFMUstate", |i| {
+        i.fmu_state_call("fmi2SerializeFMUstate", || {
+            let bytes = state_slot::<M>(state)?.snapshot.serialize();
+            if size != bytes.len() {
+                return Err(format!(
+                    "size {size} is not the {} bytes that fmi2SerializedFMUstateSize gives",
+                    bytes.len()
+                ));
+            }
+            array_mut(out.cast::<u8>(), size, "serializedState")?.copy_from_slice(&bytes);
+            Ok(())
+        })
+    })
+}
+
+pub unsafe fn deserialize<M: Model>(c: Component, bytes: *const Byte, size: usize, out: *mut FmuStatePtr) -> Status {
+    with::<M>(c, "fmi2DeSerializeFMUstate", |i| {
+        i.fmu_state_call("fmi2DeSerializeFMUstate", || {
+            let bytes = array(bytes.cast::<u8>(), size, "serializedState")?;
+            store_state(out, Snapshot::<M>::deserialize(bytes)?)
+        })
+    })
+}
+
+pub unsafe fn get_directional_derivative<M: Model>(
+    c: Component,
+    unknown: *const ValueReference,
+    n_unknown: usize,
+    known: *const ValueReference,
+    n_known: usize,
+    dv_known: *const Real,
+    dv_unknown: *mut Real,
+) -> Status {
+    const F: &str = "fmi2GetDirectionalDerivative";
+    with::<M>(c, F, |i| {
+        let arrays = (|| {
+            Ok::<_, String>((
+                array(unknown, n_unknown, "vUnknown_ref[]")?,
+                array(known, n_known, "vKnown_ref[]")?,
+                array(dv_known, n_known, "dvKnown[]")?,
+                array_mut(dv_unknown, n_unknown, "dvUnknown[]")?,
+            ))
+        })();
+        match arrays {
+            Ok((u, k, dk, du)) => i.get_directional_derivative(u, k, dk, du),
+            Err(e) => i.fail(F, &e),
+        }
+    })
+}
+
+pub unsafe fn set_real_input_derivatives<M: Model>(
+    c: Component,
+    vr: *const ValueReference,
+    n: usize,
+    order: *const Integer,
+    value: *const Real,
+) -> Status {
+    const F: &str = "fmi2SetRealInputDerivatives";
+    with::<M>(c, F, |i| match (array(vr, n, "vr[]"), array(order, n, "order[]"), array(value, n, "value[]")) {
+        (Ok(v), Ok(o), Ok(x)) => i.set_real_input_derivatives(v, o, x),
+        (Err(e), _, _) | (_, Err(e), _) | (_, _, Err(e)) => i.fail(F, &e),
+    })
+}
+
+pub unsafe fn get_real_output_derivatives<M: Model>(
+    c: Component,
+    vr: *const ValueReference,
+    n: usize,
+    order: *const Integer,
+    value: *mut Real,
+) -> Status {
+    const F: &str = "fmi2GetRealOutputDerivatives";
+    with::<M>(c, F, |i| match (array(vr, n, "vr[]"), array(order, n, "order[]"), array_mut(value, n, "value[]")) {
+        (Ok(v), Ok(o), Ok(x)) => i.get_real_output_derivatives(v, o, x),
+        (Err(e), _, _) | (_, Err(e), _) | (_, _, Err(e)) => i.fail(F, &e),
+    })
 }
 
 /// fmi2Get*Status: write the answer through `out` when there is one.
@@ -263,7 +410,6 @@ macro_rules! export_fmi2 {
             use super::*;
             use std::ffi::{c_char, c_int};
             use $crate::fmi::ffi;
-            use $crate::fmi::state_machine::Call;
             use $crate::fmi::types::*;
             use $crate::fmi::ValueType;
             type M = $model;
@@ -401,74 +547,72 @@ macro_rules! export_fmi2 {
                 unsafe { ffi::set_none::<M, _>(c, "fmi2SetString", ValueType::String, vr, n, value) }
             }
             #[no_mangle]
-            pub extern "C" fn fmi2GetFMUstate(c: Component, _state: *mut FmuStatePtr) -> Status {
-                unsafe { ffi::unsupported::<M>(c, Call::FmuState, "fmi2GetFMUstate") }
+            pub extern "C" fn fmi2GetFMUstate(c: Component, state: *mut FmuStatePtr) -> Status {
+                unsafe { ffi::get_fmu_state::<M>(c, state) }
             }
             #[no_mangle]
-            pub extern "C" fn fmi2SetFMUstate(c: Component, _state: FmuStatePtr) -> Status {
-                unsafe { ffi::unsupported::<M>(c, Call::FmuState, "fmi2SetFMUstate") }
+            pub extern "C" fn fmi2SetFMUstate(c: Component, state: FmuStatePtr) -> Status {
+                unsafe { ffi::set_fmu_state::<M>(c, state) }
             }
             #[no_mangle]
-            pub extern "C" fn fmi2FreeFMUstate(c: Component, _state: *mut FmuStatePtr) -> Status {
-                unsafe { ffi::unsupported::<M>(c, Call::FmuState, "fmi2FreeFMUstate") }
+            pub extern "C" fn fmi2FreeFMUstate(c: Component, state: *mut FmuStatePtr) -> Status {
+                unsafe { ffi::free_fmu_state::<M>(c, state) }
             }
             #[no_mangle]
-            pub extern "C" fn fmi2SerializedFMUstateSize(
-                c: Component,
-                _state: FmuStatePtr,
-                _size: *mut usize,
-            ) -> Status {
-                unsafe { ffi::unsupported::<M>(c, Call::FmuState, "fmi2SerializedFMUstateSize") }
+            pub extern "C" fn fmi2SerializedFMUstateSize(c: Component, state: FmuStatePtr, size: *mut usize) -> Status {
+                unsafe { ffi::serialized_size::<M>(c, state, size) }
             }
             #[no_mangle]
             pub extern "C" fn fmi2SerializeFMUstate(
                 c: Component,
-                _state: FmuStatePtr,
-                _bytes: *mut Byte,
-                _size: usize,
+                state: FmuStatePtr,
+                bytes: *mut Byte,
+                size: usize,
             ) -> Status {
-                unsafe { ffi::unsupported::<M>(c, Call::FmuState, "fmi2SerializeFMUstate") }
+                unsafe { ffi::serialize::<M>(c, state, bytes, size) }
             }
             #[no_mangle]
             pub extern "C" fn fmi2DeSerializeFMUstate(
                 c: Component,
-                _bytes: *const Byte,
-                _size: usize,
-                _state: *mut FmuStatePtr,
+                bytes: *const Byte,
+                size: usize,
+                state: *mut FmuStatePtr,
             ) -> Status {
-                unsafe { ffi::unsupported::<M>(c, Call::FmuState, "fmi2DeSerializeFMUstate") }
+                unsafe { ffi::deserialize::<M>(c, bytes, size, state) }
             }
             #[no_mangle]
             pub extern "C" fn fmi2GetDirectionalDerivative(
                 c: Component,
-                _unknown: *const ValueReference,
-                _n_unknown: usize,
-                _known: *const ValueReference,
-                _n_known: usize,
-                _dv_known: *const Real,
-                _dv_unknown: *mut Real,
+                unknown: *const ValueReference,
+                n_unknown: usize,
+                known: *const ValueReference,
+                n_known: usize,
+                dv_known: *const Real,
+                dv_unknown: *mut Real,
             ) -> Status {
-                unsafe { ffi::unsupported::<M>(c, Call::GetDirectionalDerivative, "fmi2GetDirectionalDerivative") }
+                unsafe {
+                    ffi::get_directional_derivative::<M>(c, unknown, n_unknown, known, n_known, dv_known, dv_unknown)
+                }
             }
             #[no_mangle]
             pub extern "C" fn fmi2SetRealInputDerivatives(
                 c: Component,
-                _vr: *const ValueReference,
-                _n: usize,
-                _order: *const Integer,
-                _value: *const Real,
+                vr: *const ValueReference,
+                n: usize,
+                order: *const Integer,
+                value: *const Real,
             ) -> Status {
-                unsafe { ffi::unsupported::<M>(c, Call::SetRealInputDerivatives, "fmi2SetRealInputDerivatives") }
+                unsafe { ffi::set_real_input_derivatives::<M>(c, vr, n, order, value) }
             }
             #[no_mangle]
             pub extern "C" fn fmi2GetRealOutputDerivatives(
                 c: Component,
-                _vr: *const ValueReference,
-                _n: usize,
-                _order: *const Integer,
-                _value: *mut Real,
+                vr: *const ValueReference,
+                n: usize,
+                order: *const Integer,
+                value: *mut Real,
             ) -> Status {
-                unsafe { ffi::unsupported::<M>(c, Call::GetRealOutputDerivatives, "fmi2GetRealOutputDerivatives") }
+                unsafe { ffi::get_real_output_derivatives::<M>(c, vr, n, order, value) }
             }
             #[no_mangle]
             pub extern "C" fn fmi2DoStep(c: Component, t: Real, h: Real, _no_set_prior: Boolean) -> Status {

@@ -1,9 +1,10 @@
 //! One FMU instance: the safe side of every FMI function, generic over the model.
 
+use super::bytes::{checksum, Reader, Writer};
 use super::logger::Log;
 use super::state_machine::{Call, State};
 use super::types::{Status, FMI_FALSE};
-use super::variables::{ValueType, Variable};
+use super::variables::{Causality, ValueType, Variable};
 use super::{Model, ModelResult};
 
 pub struct Instance<M: Model> {
@@ -12,6 +13,81 @@ pub struct Instance<M: Model> {
     time: f64,
     stop_time: Option<f64>,
     model: M,
+}
+
+/// A saved FMU state: everything of an instance but its logger.
+#[derive(Clone)]
+pub struct Snapshot<M: Model> {
+    state: State,
+    time: f64,
+    stop_time: Option<f64>,
+    model: M,
+}
+
+/// Tags a serialized FMU state of this layer, and its layout version.
+const STATE_MAGIC: &[u8; 8] = b"FMI2CSST";
+const STATE_FORMAT: u32 = 1;
+
+const STATES: [State; 7] = [
+    State::Instantiated,
+    State::InitializationMode,
+    State::StepComplete,
+    State::StepFailed,
+    State::Terminated,
+    State::Error,
+    State::Fatal,
+];
+
+impl<M: Model> Snapshot<M> {
+    /// Magic, format version, GUID, payload, then a checksum of all of it.
+    pub fn serialize(&self) -> Vec<u8> {
+        let mut payload = Writer::default();
+        payload.u8(STATES.iter().position(|s| *s == self.state).unwrap() as u8);
+        payload.f64(self.time);
+        payload.u8(self.stop_time.is_some() as u8);
+        payload.f64(self.stop_time.unwrap_or(0.0));
+        self.model.serialize(&mut payload);
+        let mut w = Writer::default();
+        w.0.extend_from_slice(STATE_MAGIC);
+        w.u32(STATE_FORMAT);
+        w.bytes(M::GUID.as_bytes());
+        w.bytes(&payload.0);
+        let sum = checksum(&w.0);
+        w.u64(sum);
+        w.0
+    }
+
+    pub fn deserialize(bytes: &[u8]) -> ModelResult<Self> {
+        if bytes.len() < STATE_MAGIC.len() + 8 || &bytes[..STATE_MAGIC.len()] != STATE_MAGIC {
+            return Err("the bytes are not a serialized FMU state of this FMU (wrong tag)".into());
+        }
+        let (body, sum) = bytes.split_at(bytes.len() - 8);
+        if checksum(body) != u64::from_le_bytes(sum.try_into().unwrap()) {
+            return Err("the serialized FMU state is corrupted or truncated (checksum mismatch)".into());
+        }
+        let mut r = Reader::new(&body[STATE_MAGIC.len()..]);
+        let format = r.u32()?;
+        if format != STATE_FORMAT {
+            return Err(format!("serialized FMU state format {format} is not supported (expected {STATE_FORMAT})"));
+        }
+        let guid = r.bytes()?;
+        if guid != M::GUID.as_bytes() {
+            return Err(format!(
+                "the serialized FMU state belongs to GUID {:?}, not {}",
+                String::from_utf8_lossy(guid),
+                M::GUID
+            ));
+        }
+        let mut p = Reader::new(r.bytes()?);
+        r.finish()?;
+        let state = *STATES.get(p.u8()? as usize).ok_or("invalid state in the serialized FMU state")?;
+        let time = p.f64()?;
+        let stop_defined = p.u8()? != 0;
+        let stop = p.f64()?;
+        let model = M::deserialize(&mut p)?;
+        p.finish()?;
+        Ok(Snapshot { state, time, stop_time: stop_defined.then_some(stop), model })
+    }
 }
 
 /// Relative tolerance when comparing the host's time with ours (both add up step sizes).
@@ -257,8 +333,96 @@ impl<M: Model> Instance<M> {
         })
     }
 
-    /// Functions of capabilities not offered yet.
-    pub fn unsupported(&mut self, call: Call, function: &str) -> Status {
-        self.run(call, function, |_| Err("not supported by this version of the FMU".into()))
+    pub fn get_fmu_state(&mut self) -> Result<Snapshot<M>, Status> {
+        let mut out = None;
+        let status = self.run(Call::FmuState, "fmi2GetFMUstate", |i| {
+            out = Some(Snapshot { state: i.state, time: i.time, stop_time: i.stop_time, model: i.model.clone() });
+            Ok(Status::Ok)
+        });
+        out.ok_or(status)
+    }
+
+    /// Restores a saved state, the state machine's included (so it also leaves the error state).
+    pub fn set_fmu_state(&mut self, snapshot: &Snapshot<M>) -> Status {
+        self.run(Call::FmuState, "fmi2SetFMUstate", |i| {
+            i.state = snapshot.state;
+            i.time = snapshot.time;
+            i.stop_time = snapshot.stop_time;
+            i.model = snapshot.model.clone();
+            Ok(Status::Ok)
+        })
+    }
+
+    /// Checks that an FMU-state function may run now (for the ones that only touch the state).
+    pub fn fmu_state_call(&mut self, function: &str, body: impl FnOnce() -> ModelResult<()>) -> Status {
+        self.run(Call::FmuState, function, |_| body().map(|_| Status::Ok))
+    }
+
+    pub fn set_real_input_derivatives(&mut self, vrs: &[u32], orders: &[i32], values: &[f64]) -> Status {
+        self.run(Call::SetRealInputDerivatives, "fmi2SetRealInputDerivatives", |i| {
+            for ((&vr, &order), &value) in vrs.iter().zip(orders).zip(values) {
+                let v = Self::variable(vr, &[ValueType::Real])?;
+                if v.causality != Causality::Input {
+                    return Err(format!("{} is not an input", v.name));
+                }
+                if order != 1 {
+                    return Err(format!("derivative order {order} of {} is not supported (only 1)", v.name));
+                }
+                if !value.is_finite() {
+                    return Err(format!("the derivative of {} = {value} is not finite", v.name));
+                }
+            }
+            for (&vr, &value) in vrs.iter().zip(values) {
+                i.model.set_input_derivative(vr, value)?;
+            }
+            Ok(Status::Ok)
+        })
+    }
+
+    pub fn get_real_output_derivatives(&mut self, vrs: &[u32], orders: &[i32], values: &mut [f64]) -> Status {
+        self.run(Call::GetRealOutputDerivatives, "fmi2GetRealOutputDerivatives", |i| {
+            for ((&vr, &order), value) in vrs.iter().zip(orders).zip(values.iter_mut()) {
+                let v = Self::variable(vr, &[ValueType::Real])?;
+                if v.causality != Causality::Output {
+                    return Err(format!("{} is not an output", v.name));
+                }
+                if order != 1 {
+                    return Err(format!(
+                        "derivative order {order} of {} is not supported (maxOutputDerivativeOrder = 1)",
+                        v.name
+                    ));
+                }
+                *value = i.model.output_derivative(vr)?;
+            }
+            Ok(Status::Ok)
+        })
+    }
+
+    pub fn get_directional_derivative(
+        &mut self,
+        unknowns: &[u32],
+        knowns: &[u32],
+        dv_known: &[f64],
+        dv_unknown: &mut [f64],
+    ) -> Status {
+        self.run(Call::GetDirectionalDerivative, "fmi2GetDirectionalDerivative", |i| {
+            for &vr in knowns {
+                let v = Self::variable(vr, &[ValueType::Real])?;
+                if v.causality != Causality::Input {
+                    return Err(format!("known {} is not an input", v.name));
+                }
+            }
+            for &vr in unknowns {
+                let v = Self::variable(vr, &[ValueType::Real])?;
+                if !matches!(v.causality, Causality::Output | Causality::Local | Causality::CalculatedParameter) {
+                    return Err(format!("unknown {} is not an output, local or calculated parameter", v.name));
+                }
+            }
+            if let Some(bad) = dv_known.iter().find(|x| !x.is_finite()) {
+                return Err(format!("dvKnown contains {bad}"));
+            }
+            dv_unknown.copy_from_slice(&i.model.directional_derivative(unknowns, knowns, dv_known)?);
+            Ok(Status::Ok)
+        })
     }
 }

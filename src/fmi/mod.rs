@@ -1,6 +1,7 @@
 //! A generic FMI 2.0 Co-Simulation layer: the state machine, logging, value-reference checks
 //! and the C API. It knows a model only through the [`Model`] trait and its variable table.
 
+pub mod bytes;
 pub mod ffi;
 pub mod instance;
 pub mod logger;
@@ -8,7 +9,8 @@ pub mod state_machine;
 pub mod types;
 pub mod variables;
 
-pub use instance::Instance;
+pub use bytes::{Reader, Writer};
+pub use instance::{Instance, Snapshot};
 pub use variables::{Causality, ValueType, Variability, Variable};
 
 /// Why a model refused a call; the FMI layer logs it with the function's name.
@@ -17,7 +19,7 @@ pub type ModelResult<T> = Result<T, String>;
 /// What a model provides to the FMI layer. Value references reaching these methods have been
 /// checked against [`Model::VARIABLES`]: they exist, have the right type and may be set now,
 /// and set values are finite and inside their declared range.
-pub trait Model: Sized {
+pub trait Model: Sized + Clone {
     /// Identifies the variable table; a host that asks for another one is refused.
     const GUID: &'static str;
     /// Indexed by value reference.
@@ -34,4 +36,14 @@ pub trait Model: Sized {
     fn exit_initialization(&mut self) -> ModelResult<()>;
     /// Advances the model by h (time itself is kept by the FMI layer).
     fn do_step(&mut self, h: f64) -> ModelResult<()>;
+    /// The first time derivative of Real input `vr`, for the next step only.
+    fn set_input_derivative(&mut self, vr: u32, value: f64) -> ModelResult<()>;
+    /// The first time derivative of Real output `vr` at the current communication point.
+    fn output_derivative(&mut self, vr: u32) -> ModelResult<f64>;
+    /// dv_unknown = J·dv_known with J = ∂unknowns/∂knowns at the current point; the knowns are
+    /// inputs, the unknowns outputs, locals or calculated parameters.
+    fn directional_derivative(&mut self, unknowns: &[u32], knowns: &[u32], dv_known: &[f64]) -> ModelResult<Vec<f64>>;
+    /// Everything needed to continue the run, as plain bytes.
+    fn serialize(&self, out: &mut Writer);
+    fn deserialize(input: &mut Reader) -> ModelResult<Self>;
 }

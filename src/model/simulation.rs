@@ -8,14 +8,18 @@ use super::rk4;
 use super::state_space::{Inputs, StateSpace};
 use nalgebra::DVector;
 
+/// How many step sizes keep their discretization.
+const CACHED_STEP_SIZES: usize = 4;
+
 #[derive(Clone, Debug)]
 pub struct Simulation {
     params: Params,
     ss: StateSpace,
     x: DVector<f64>,
     scratch: DVector<f64>,
-    /// The discretization of the last step size (rebuilt when h or a parameter changes).
-    exact: Option<ExactStep>,
+    /// Discretizations of the last few step sizes, newest last: masters alternate step sizes
+    /// near input events and the stop time, and each costs a matrix exponential.
+    exact: Vec<ExactStep>,
 }
 
 impl Simulation {
@@ -25,7 +29,7 @@ impl Simulation {
         let ss = StateSpace::new(&params);
         let x = ss.equilibrium(q);
         let scratch = x.clone();
-        Ok(Simulation { params, ss, x, scratch, exact: None })
+        Ok(Simulation { params, ss, x, scratch, exact: Vec::with_capacity(CACHED_STEP_SIZES) })
     }
 
     pub fn params(&self) -> &Params {
@@ -40,6 +44,15 @@ impl Simulation {
         &self.x
     }
 
+    /// Replaces the state (a restored FMU state, or a probe of the linear map).
+    pub fn set_state(&mut self, x: &[f64]) -> Result<(), String> {
+        if x.len() != self.x.len() {
+            return Err(format!("a state of {} values does not fit a model of {} states", x.len(), self.x.len()));
+        }
+        self.x.copy_from_slice(x);
+        Ok(())
+    }
+
     /// Changes parameters mid-run (e.g. the orifice resistance): the state stays continuous.
     /// The suspension type fixes the state layout, so it cannot change here.
     pub fn retune(&mut self, params: Params) -> Result<(), ParamError> {
@@ -47,7 +60,7 @@ impl Simulation {
         assert_eq!(params.rear_suspension, self.params.rear_suspension, "the suspension type is fixed during a run");
         self.ss = StateSpace::new(&params);
         self.params = params;
-        self.exact = None;
+        self.exact.clear();
         Ok(())
     }
 
@@ -55,10 +68,16 @@ impl Simulation {
     pub fn step(&mut self, h: f64, q0: &Inputs, slope: &Inputs) {
         match self.params.integrator {
             Integrator::Exact => {
-                if self.exact.as_ref().is_none_or(|e| e.h != h) {
-                    self.exact = Some(ExactStep::new(&self.ss, h));
-                }
-                let exact = self.exact.as_ref().unwrap();
+                let exact = match self.exact.iter().position(|e| e.h == h) {
+                    Some(i) => &self.exact[i],
+                    None => {
+                        if self.exact.len() == CACHED_STEP_SIZES {
+                            self.exact.remove(0);
+                        }
+                        self.exact.push(ExactStep::new(&self.ss, h));
+                        self.exact.last().unwrap()
+                    }
+                };
                 exact.advance(&mut self.x, &mut self.scratch, q0, slope);
             }
             Integrator::Rk4 => rk4::advance(&self.ss, &mut self.x, h, self.params.rk4_step, q0, slope),
@@ -71,7 +90,14 @@ impl Simulation {
         Vector14::from_fn(|i, _| xdot[N + i])
     }
 
-    /// Vertical acceleration of the floor point under the cargo centre, at x = −L9.
+    /// d/dt Z̈ (the jerks) for inputs moving at q_rate: rows of A·ẋ + Bq·q̇.
+    pub fn jerks(&self, q: &Inputs, q_rate: &Inputs) -> Vector14 {
+        let xdot = self.ss.derivative(&self.x, q, q_rate);
+        let xddot = &self.ss.a * xdot + &self.ss.bq * q_rate;
+        Vector14::from_fn(|i, _| xddot[N + i])
+    }
+
+    /// Vertical acceleration (or its derivative) of the floor point under the cargo centre, at x = −L9.
     pub fn floor_acc_under_cargo(&self, zdd: &Vector14) -> f64 {
         zdd[dof::BODY_Z] + self.params.l9 * zdd[dof::BODY_PITCH]
     }

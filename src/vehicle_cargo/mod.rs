@@ -2,7 +2,7 @@
 
 pub mod variables;
 
-use crate::fmi::{Model, ModelResult, Variable};
+use crate::fmi::{Causality, Model, ModelResult, Reader, ValueType, Variable, Writer};
 use crate::model::dof;
 use crate::model::{Inputs, Integrator, Params, Simulation, Suspension};
 use variables::{real_parameter, vr, GUID, VARIABLES};
@@ -47,6 +47,8 @@ const PRESSURES: [(u32, u32); 2] = [(vr::P1_RL, vr::P2_RL), (vr::P1_RR, vr::P2_R
 pub struct VehicleCargo {
     params: Params,
     inputs: Inputs,
+    /// Input derivatives set for the next step only (first-order hold).
+    slopes: Inputs,
     /// Built at the end of initialization (or earlier, when a value is read in initialization
     /// mode); dropped while parameters or inputs may still move the equilibrium.
     sim: Option<Simulation>,
@@ -55,8 +57,16 @@ pub struct VehicleCargo {
     observed: Option<Vec<f64>>,
 }
 
+/// Enumeration items in the order of their values 1, 2, … in the XML.
+const SUSPENSIONS: [Suspension; 2] = [Suspension::Air, Suspension::Leaf];
+const INTEGRATORS: [Integrator; 2] = [Integrator::Exact, Integrator::Rk4];
+
 fn enum_value<T: PartialEq>(value: T, items: [T; 2]) -> i32 {
     items.iter().position(|i| *i == value).unwrap() as i32 + 1
+}
+
+fn enum_item<T: Copy>(value: i32, items: [T; 2]) -> ModelResult<T> {
+    usize::try_from(value - 1).ok().and_then(|i| items.get(i).copied()).ok_or_else(|| format!("{value} is not an item"))
 }
 
 impl VehicleCargo {
@@ -109,11 +119,18 @@ impl Model for VehicleCargo {
     const VARIABLES: &'static [Variable] = &VARIABLES;
 
     fn new() -> Self {
-        VehicleCargo { params: Params::default(), inputs: Inputs::zeros(), sim: None, running: false, observed: None }
+        VehicleCargo {
+            params: Params::default(),
+            inputs: Inputs::zeros(),
+            slopes: Inputs::zeros(),
+            sim: None,
+            running: false,
+            observed: None,
+        }
     }
 
     fn get_real(&mut self, vr: u32) -> ModelResult<f64> {
-        if let Some(i) = INPUTS.iter().position(|&v| v == vr) {
+        if let Some(i) = input_index(vr) {
             return Ok(self.inputs[i]);
         }
         if let Some(value) = real_parameter(&mut self.params, vr) {
@@ -129,7 +146,7 @@ impl Model for VehicleCargo {
 
     fn set_real(&mut self, vr: u32, value: f64) -> ModelResult<()> {
         self.invalidate();
-        if let Some(i) = INPUTS.iter().position(|&v| v == vr) {
+        if let Some(i) = input_index(vr) {
             self.inputs[i] = value;
             return Ok(());
         }
@@ -146,20 +163,18 @@ impl Model for VehicleCargo {
 
     fn get_integer(&mut self, vr: u32) -> ModelResult<i32> {
         match vr {
-            vr::REARSUSPENSION => Ok(enum_value(self.params.rear_suspension, [Suspension::Air, Suspension::Leaf])),
-            vr::INTEGRATOR => Ok(enum_value(self.params.integrator, [Integrator::Exact, Integrator::Rk4])),
+            vr::REARSUSPENSION => Ok(enum_value(self.params.rear_suspension, SUSPENSIONS)),
+            vr::INTEGRATOR => Ok(enum_value(self.params.integrator, INTEGRATORS)),
             _ => Err(format!("value reference {vr} is not an Integer")),
         }
     }
 
     fn set_integer(&mut self, vr: u32, value: i32) -> ModelResult<()> {
         self.invalidate();
-        match (vr, value) {
-            (vr::REARSUSPENSION, 1) => self.params.rear_suspension = Suspension::Air,
-            (vr::REARSUSPENSION, 2) => self.params.rear_suspension = Suspension::Leaf,
-            (vr::INTEGRATOR, 1) => self.params.integrator = Integrator::Exact,
-            (vr::INTEGRATOR, 2) => self.params.integrator = Integrator::Rk4,
-            _ => return Err(format!("value {value} is not valid for value reference {vr}")),
+        match vr {
+            vr::REARSUSPENSION => self.params.rear_suspension = enum_item(value, SUSPENSIONS)?,
+            vr::INTEGRATOR => self.params.integrator = enum_item(value, INTEGRATORS)?,
+            _ => return Err(format!("value reference {vr} is not an Integer")),
         }
         Ok(())
     }
@@ -171,17 +186,124 @@ impl Model for VehicleCargo {
     }
 
     fn do_step(&mut self, h: f64) -> ModelResult<()> {
-        let q = self.inputs;
+        let (q, slopes) = (self.inputs, self.slopes);
         self.observed = None;
-        self.simulation()?.step(h, &q, &Inputs::zeros());
+        self.slopes = Inputs::zeros();
+        self.simulation()?.step(h, &q, &slopes);
         Ok(())
+    }
+
+    fn set_input_derivative(&mut self, vr: u32, value: f64) -> ModelResult<()> {
+        let i = input_index(vr).ok_or_else(|| format!("value reference {vr} is not an input"))?;
+        self.slopes[i] = value;
+        Ok(())
+    }
+
+    fn output_derivative(&mut self, vr: u32) -> ModelResult<f64> {
+        let (q, slopes) = (self.inputs, self.slopes);
+        let sim = self.simulation()?;
+        let jerks = sim.jerks(&q, &slopes);
+        match ACCELERATIONS.iter().find(|(v, _)| *v == vr) {
+            Some(&(_, i)) => Ok(jerks[i]),
+            None if vr == vr::FLOOR_CARGO_ACC_Z => Ok(sim.floor_acc_under_cargo(&jerks)),
+            None => Err(format!("value reference {vr} is not an output")),
+        }
+    }
+
+    /// The model is linear, so J·dv is the change of the unknowns when the inputs move by dv
+    /// from zero with the state held (during the run) or the equilibrium following (before it).
+    fn directional_derivative(&mut self, unknowns: &[u32], knowns: &[u32], dv_known: &[f64]) -> ModelResult<Vec<f64>> {
+        let mut probe = self.clone();
+        probe.slopes = Inputs::zeros();
+        probe.inputs = Inputs::zeros();
+        if let Some(sim) = probe.sim.as_mut().filter(|_| probe.running) {
+            sim.set_state(&vec![0.0; sim.state().len()])?;
+        }
+        probe.invalidate();
+        let base = probe.observe()?.to_vec();
+        for (&vr, &dv) in knowns.iter().zip(dv_known) {
+            let i = input_index(vr).ok_or_else(|| format!("value reference {vr} is not an input"))?;
+            probe.inputs[i] += dv;
+        }
+        probe.invalidate();
+        let moved = probe.observe()?;
+        Ok(unknowns
+            .iter()
+            .map(|&vr| match VARIABLES[vr as usize].causality {
+                Causality::CalculatedParameter => 0.0,
+                _ => moved[vr as usize] - base[vr as usize],
+            })
+            .collect())
+    }
+
+    fn serialize(&self, out: &mut Writer) {
+        let mut params = self.params.clone();
+        let reals: Vec<f64> = real_parameters().map(|vr| *real_parameter(&mut params, vr).unwrap()).collect();
+        out.f64s(&reals);
+        out.u8(enum_value(self.params.rear_suspension, SUSPENSIONS) as u8);
+        out.u8(enum_value(self.params.integrator, INTEGRATORS) as u8);
+        out.f64s(self.inputs.as_slice());
+        out.f64s(self.slopes.as_slice());
+        out.u8(self.running as u8);
+        match &self.sim {
+            Some(sim) => {
+                out.u8(1);
+                out.f64s(sim.state().as_slice());
+            }
+            None => out.u8(0),
+        }
+    }
+
+    fn deserialize(input: &mut Reader) -> ModelResult<Self> {
+        let mut m = VehicleCargo::new();
+        let reals = input.f64s()?;
+        if reals.len() != real_parameters().count() {
+            return Err(format!(
+                "the state holds {} parameters, this FMU has {}",
+                reals.len(),
+                real_parameters().count()
+            ));
+        }
+        for (vr, value) in real_parameters().zip(reals) {
+            let v = &VARIABLES[vr as usize];
+            if !value.is_finite() || v.range_violation(value).is_some() {
+                return Err(format!("the state holds {} = {value}, outside its range", v.name));
+            }
+            *real_parameter(&mut m.params, vr).unwrap() = value;
+        }
+        m.set_integer(vr::REARSUSPENSION, input.u8()? as i32)?;
+        m.set_integer(vr::INTEGRATOR, input.u8()? as i32)?;
+        m.inputs = four(&input.f64s()?)?;
+        m.slopes = four(&input.f64s()?)?;
+        let running = input.u8()? != 0;
+        if input.u8()? != 0 {
+            let x = input.f64s()?;
+            m.simulation()?.set_state(&x)?;
+        }
+        m.running = running;
+        Ok(m)
+    }
+}
+
+/// The Real parameters, in value-reference order (the layout of a serialized state).
+fn real_parameters() -> impl Iterator<Item = u32> {
+    VARIABLES.iter().filter(|v| v.causality == Causality::Parameter && v.value_type == ValueType::Real).map(|v| v.vr)
+}
+
+fn input_index(vr: u32) -> Option<usize> {
+    INPUTS.iter().position(|&v| v == vr)
+}
+
+fn four(values: &[f64]) -> ModelResult<Inputs> {
+    match values.len() {
+        4 => Ok(Inputs::from_column_slice(values)),
+        n => Err(format!("expected 4 input values in the state, found {n}")),
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::fmi::{Causality, ValueType};
 
     /// The XML's start values are the physics defaults, so the FMU starts where it says.
     #[test]
@@ -223,6 +345,115 @@ mod tests {
         for (k, v) in reals.iter().enumerate() {
             let value = v.min.unwrap() + (v.max.unwrap() - v.min.unwrap()) * (k as f64 + 1.0) / 1000.0;
             assert_eq!(m.get_real(v.vr).unwrap(), value, "{}", v.name);
+        }
+    }
+
+    fn running(q: [f64; 4]) -> VehicleCargo {
+        let mut m = VehicleCargo::new();
+        for (vr, value) in INPUTS.into_iter().zip(q) {
+            m.set_real(vr, value).unwrap();
+        }
+        m.exit_initialization().unwrap();
+        m
+    }
+
+    fn outputs(m: &mut VehicleCargo) -> Vec<f64> {
+        VARIABLES.iter().filter(|v| v.causality == Causality::Output).map(|v| m.get_real(v.vr).unwrap()).collect()
+    }
+
+    #[test]
+    fn a_serialized_state_continues_identically() {
+        let mut a = running([0.01, 0.0, -0.01, 0.02]);
+        a.set_real(vr::RF, 2e6).unwrap();
+        a.do_step(0.01).unwrap();
+        a.set_input_derivative(vr::Q2, 0.3).unwrap();
+        let mut bytes = Writer::default();
+        a.serialize(&mut bytes);
+        let mut reader = Reader::new(&bytes.0);
+        let mut b = VehicleCargo::deserialize(&mut reader).unwrap();
+        reader.finish().unwrap();
+        for m in [&mut a, &mut b] {
+            for _ in 0..50 {
+                m.do_step(0.0025).unwrap();
+            }
+        }
+        assert_eq!(outputs(&mut a), outputs(&mut b));
+        assert_eq!(a.get_real(vr::RF).unwrap(), 2e6);
+        assert_eq!(b.get_real(vr::RF).unwrap(), 2e6);
+    }
+
+    /// Outputs have no direct feedthrough (D = 0); before the run the equilibrium follows the
+    /// inputs, so locals such as body_z do depend on them.
+    #[test]
+    fn directional_derivatives_equal_finite_differences() {
+        let q = [0.01, 0.02, -0.01, 0.0];
+        let mut before = VehicleCargo::new();
+        let unknowns = [vr::FLOOR_ACC_Z, vr::BODY_Z, vr::CARGO2_PITCH, vr::P1_RL, vr::P10_STATIC];
+        let dv = [1.0, -0.5];
+        let knowns = [vr::Q1, vr::Q3];
+        let d = before.directional_derivative(&unknowns, &knowns, &dv).unwrap();
+        let mut moved = VehicleCargo::new();
+        for (vr, v) in INPUTS.into_iter().zip(q) {
+            before.set_real(vr, v).unwrap();
+            moved.set_real(vr, v).unwrap();
+        }
+        moved.set_real(vr::Q1, q[0] + 1e-3 * dv[0]).unwrap();
+        moved.set_real(vr::Q3, q[2] + 1e-3 * dv[1]).unwrap();
+        for (k, &vr) in unknowns.iter().enumerate() {
+            let fd = (moved.get_real(vr).unwrap() - before.get_real(vr).unwrap()) / 1e-3;
+            // Accelerations at an equilibrium are zero up to rounding.
+            assert!((fd - d[k]).abs() <= 1e-6 * d[k].abs() + 1e-9, "{vr}: {fd} vs {}", d[k]);
+        }
+        assert!(d[1].abs() > 1e-3, "body_z follows the road before the run");
+
+        let mut m = running(q);
+        m.do_step(0.05).unwrap();
+        let d = m.directional_derivative(&unknowns, &knowns, &dv).unwrap();
+        assert!(d.iter().all(|&x| x == 0.0), "{d:?}");
+    }
+
+    #[test]
+    fn output_derivatives_equal_finite_differences() {
+        let mut m = running([0.0; 4]);
+        m.set_real(vr::Q1, 0.02).unwrap();
+        m.do_step(0.05).unwrap();
+        let derivative: Vec<f64> = ACCELERATIONS.iter().map(|&(vr, _)| m.output_derivative(vr).unwrap()).collect();
+        let before: Vec<f64> = ACCELERATIONS.iter().map(|&(vr, _)| m.get_real(vr).unwrap()).collect();
+        // Richardson extrapolation of two forward differences: second-order accurate.
+        let forward = |h: f64| -> Vec<f64> {
+            let mut probe = m.clone();
+            probe.do_step(h).unwrap();
+            ACCELERATIONS.iter().zip(&before).map(|(&(vr, _), b)| (probe.get_real(vr).unwrap() - b) / h).collect()
+        };
+        let (coarse, fine) = (forward(1e-5), forward(5e-6));
+        for (k, &(vr, _)) in ACCELERATIONS.iter().enumerate() {
+            let fd = 2.0 * fine[k] - coarse[k];
+            assert!(
+                (fd - derivative[k]).abs() <= 1e-6 * derivative[k].abs().max(1e-3),
+                "{vr}: {fd} vs {}",
+                derivative[k]
+            );
+        }
+    }
+
+    #[test]
+    fn input_derivatives_hold_for_one_step_only() {
+        let mut foh = running([0.0; 4]);
+        foh.set_input_derivative(vr::Q1, 1.0).unwrap();
+        foh.do_step(0.01).unwrap();
+        foh.do_step(0.01).unwrap();
+        let mut zoh = running([0.0; 4]);
+        let n = 400;
+        for k in 0..n {
+            zoh.set_real(vr::Q1, (k as f64 + 0.5) * 0.01 / n as f64).unwrap();
+            zoh.do_step(0.01 / n as f64).unwrap();
+        }
+        zoh.set_real(vr::Q1, 0.0).unwrap();
+        zoh.do_step(0.01).unwrap();
+        let (a, b) = (outputs(&mut foh), outputs(&mut zoh));
+        let peak = b.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        for (x, y) in a.iter().zip(&b) {
+            assert!((x - y).abs() < 1e-5 * peak, "{x} vs {y}");
         }
     }
 
