@@ -405,7 +405,7 @@ pub unsafe fn get_no_status<M: Model, T>(c: Component, function: &str, kind: c_i
 #[macro_export]
 macro_rules! export_fmi2 {
     ($model:ty) => {
-        mod fmi2_exports {
+        pub mod fmi2_exports {
             #![allow(non_snake_case)]
             use super::*;
             use std::ffi::{c_char, c_int};

@@ -9,18 +9,46 @@ pub fn substeps(h: f64, max_step: f64) -> usize {
     ((h / max_step) * (1.0 - 1e-12)).ceil().max(1.0) as usize
 }
 
+/// The stage buffers, kept between steps so that stepping does not allocate.
+#[derive(Clone, Debug)]
+pub struct Stages {
+    k: [DVector<f64>; 4],
+    probe: DVector<f64>,
+}
+
+impl Stages {
+    pub fn new(states: usize) -> Self {
+        Stages { k: std::array::from_fn(|_| DVector::zeros(states)), probe: DVector::zeros(states) }
+    }
+}
+
 /// Advances x over h with inputs q(τ) = q0 + τ·slope.
-pub fn advance(ss: &StateSpace, x: &mut DVector<f64>, h: f64, max_step: f64, q0: &Inputs, slope: &Inputs) {
+pub fn advance(
+    ss: &StateSpace,
+    x: &mut DVector<f64>,
+    h: f64,
+    max_step: f64,
+    q0: &Inputs,
+    slope: &Inputs,
+    s: &mut Stages,
+) {
     let n = substeps(h, max_step);
     let dt = h / n as f64;
-    let f = |x: &DVector<f64>, tau: f64| ss.derivative(x, &(q0 + slope * tau), slope);
-    for k in 0..n {
-        let t = k as f64 * dt;
-        let k1 = f(x, t);
-        let k2 = f(&(&*x + &k1 * (dt / 2.0)), t + dt / 2.0);
-        let k3 = f(&(&*x + &k2 * (dt / 2.0)), t + dt / 2.0);
-        let k4 = f(&(&*x + &k3 * dt), t + dt);
-        *x += (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (dt / 6.0);
+    // Stage i is evaluated at x + weight·k[i−1], time offset `at`.
+    let stages = [(0.0, 0.0), (0.5, 0.5), (0.5, 0.5), (1.0, 1.0)];
+    for step in 0..n {
+        let t = step as f64 * dt;
+        for (i, &(weight, at)) in stages.iter().enumerate() {
+            s.probe.copy_from(x);
+            if i > 0 {
+                s.probe.axpy(weight * dt, &s.k[i - 1], 1.0);
+            }
+            let q = q0 + slope * (t + at * dt);
+            ss.derivative_into(&s.probe, &q, slope, &mut s.k[i]);
+        }
+        for (k, w) in s.k.iter().zip([1.0, 2.0, 2.0, 1.0]) {
+            x.axpy(w * dt / 6.0, k, 1.0);
+        }
     }
 }
 

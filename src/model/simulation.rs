@@ -4,7 +4,7 @@ use super::dof::{self, N};
 use super::elements::Vector14;
 use super::exact::ExactStep;
 use super::params::{Integrator, ParamError, Params};
-use super::rk4;
+use super::rk4::{self, Stages};
 use super::state_space::{Inputs, StateSpace};
 use nalgebra::DVector;
 
@@ -16,7 +16,10 @@ pub struct Simulation {
     params: Params,
     ss: StateSpace,
     x: DVector<f64>,
+    /// Buffers of the stepping path, so that a step does not allocate.
     scratch: DVector<f64>,
+    acc: DVector<f64>,
+    stages: Stages,
     /// Discretizations of the last few step sizes, newest last: masters alternate step sizes
     /// near input events and the stop time, and each costs a matrix exponential.
     exact: Vec<ExactStep>,
@@ -28,8 +31,16 @@ impl Simulation {
         params.validate()?;
         let ss = StateSpace::new(&params);
         let x = ss.equilibrium(q);
-        let scratch = x.clone();
-        Ok(Simulation { params, ss, x, scratch, exact: Vec::with_capacity(CACHED_STEP_SIZES) })
+        let n = x.len();
+        Ok(Simulation {
+            params,
+            ss,
+            x,
+            scratch: DVector::zeros(n),
+            acc: DVector::zeros(N),
+            stages: Stages::new(n),
+            exact: Vec::with_capacity(CACHED_STEP_SIZES),
+        })
     }
 
     pub fn params(&self) -> &Params {
@@ -80,14 +91,16 @@ impl Simulation {
                 };
                 exact.advance(&mut self.x, &mut self.scratch, q0, slope);
             }
-            Integrator::Rk4 => rk4::advance(&self.ss, &mut self.x, h, self.params.rk4_step, q0, slope),
+            Integrator::Rk4 => {
+                rk4::advance(&self.ss, &mut self.x, h, self.params.rk4_step, q0, slope, &mut self.stages)
+            }
         }
     }
 
     /// Z̈ of the 14 degrees of freedom for the current inputs.
-    pub fn accelerations(&self, q: &Inputs, q_rate: &Inputs) -> Vector14 {
-        let xdot = self.ss.derivative(&self.x, q, q_rate);
-        Vector14::from_fn(|i, _| xdot[N + i])
+    pub fn accelerations(&mut self, q: &Inputs, q_rate: &Inputs) -> Vector14 {
+        self.ss.accelerations_into(&self.x, q, q_rate, &mut self.acc);
+        Vector14::from_column_slice(self.acc.as_slice())
     }
 
     /// d/dt Z̈ (the jerks) for inputs moving at q_rate: rows of A·ẋ + Bq·q̇.

@@ -99,7 +99,23 @@ impl StateSpace {
 
     /// ẋ for inputs q and their rates.
     pub fn derivative(&self, x: &DVector<f64>, q: &Inputs, q_rate: &Inputs) -> DVector<f64> {
-        &self.a * x + &self.bq * q + &self.bqd * q_rate
+        let mut out = DVector::zeros(self.states());
+        self.derivative_into(x, q, q_rate, &mut out);
+        out
+    }
+
+    /// ẋ written into `out` (no allocation, for the stepping path).
+    pub fn derivative_into(&self, x: &DVector<f64>, q: &Inputs, q_rate: &Inputs, out: &mut DVector<f64>) {
+        out.gemv(1.0, &self.a, x, 0.0);
+        out.gemv(1.0, &self.bq, q, 1.0);
+        out.gemv(1.0, &self.bqd, q_rate, 1.0);
+    }
+
+    /// Z̈ (the 14 rows of ẋ that are accelerations) written into `out`, of length 14.
+    pub fn accelerations_into(&self, x: &DVector<f64>, q: &Inputs, q_rate: &Inputs, out: &mut DVector<f64>) {
+        out.gemv(1.0, &self.a.rows(N, N), x, 0.0);
+        out.gemv(1.0, &self.bq.rows(N, N), q, 1.0);
+        out.gemv(1.0, &self.bqd.rows(N, N), q_rate, 1.0);
     }
 
     /// Static equilibrium for constant road elevations q: the suspensions carry the load with

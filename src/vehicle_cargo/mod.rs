@@ -53,8 +53,10 @@ pub struct VehicleCargo {
     /// mode); dropped while parameters or inputs may still move the equilibrium.
     sim: Option<Simulation>,
     running: bool,
-    /// Every output and local, indexed by value reference, for the current point.
-    observed: Option<Vec<f64>>,
+    /// Every output and local, indexed by value reference, for the current point (allocated
+    /// once, so that reading outputs does not allocate).
+    observed: Vec<f64>,
+    observed_valid: bool,
 }
 
 /// Enumeration items in the order of their values 1, 2, … in the XML.
@@ -80,17 +82,18 @@ impl VehicleCargo {
 
     /// Something changed the current point: before the run it also moves the equilibrium.
     fn invalidate(&mut self) {
-        self.observed = None;
+        self.observed_valid = false;
         if !self.running {
             self.sim = None;
         }
     }
 
     fn observe(&mut self) -> ModelResult<&[f64]> {
-        if self.observed.is_none() {
+        if !self.observed_valid {
             let q = self.inputs;
-            let sim = self.simulation()?;
-            let mut values = vec![f64::NAN; VARIABLES.len()];
+            self.simulation()?;
+            let sim = self.sim.as_mut().unwrap();
+            let values = &mut self.observed;
             let zdd = sim.accelerations(&q, &Inputs::zeros());
             for (vr, i) in ACCELERATIONS {
                 values[vr as usize] = zdd[i];
@@ -108,9 +111,9 @@ impl VehicleCargo {
                 values[v1 as usize] = p1;
                 values[v2 as usize] = p2;
             }
-            self.observed = Some(values);
+            self.observed_valid = true;
         }
-        Ok(self.observed.as_deref().unwrap())
+        Ok(&self.observed)
     }
 }
 
@@ -125,7 +128,8 @@ impl Model for VehicleCargo {
             slopes: Inputs::zeros(),
             sim: None,
             running: false,
-            observed: None,
+            observed: vec![f64::NAN; VARIABLES.len()],
+            observed_valid: false,
         }
     }
 
@@ -187,7 +191,7 @@ impl Model for VehicleCargo {
 
     fn do_step(&mut self, h: f64) -> ModelResult<()> {
         let (q, slopes) = (self.inputs, self.slopes);
-        self.observed = None;
+        self.observed_valid = false;
         self.slopes = Inputs::zeros();
         self.simulation()?.step(h, &q, &slopes);
         Ok(())
