@@ -46,6 +46,11 @@ fn callbacks() -> CallbackFunctions {
 
 #[test]
 fn stepping_does_not_allocate() {
+    // SAFETY: every pointer below is valid for the call, as FMI requires.
+    unsafe { count_allocations_while_stepping() }
+}
+
+unsafe fn count_allocations_while_stepping() {
     let callbacks = callbacks();
     let guid = std::ffi::CString::new(GUID).unwrap();
     let inputs = [vr::Q1, vr::Q2, vr::Q3, vr::Q4];

@@ -405,8 +405,9 @@ pub unsafe fn get_no_status<M: Model, T>(c: Component, function: &str, kind: c_i
 #[macro_export]
 macro_rules! export_fmi2 {
     ($model:ty) => {
+        /// The C entry points. Safety: the FMI 2.0 standard's contract on every pointer.
         pub mod fmi2_exports {
-            #![allow(non_snake_case)]
+            #![allow(non_snake_case, clippy::missing_safety_doc)]
             use super::*;
             use std::ffi::{c_char, c_int};
             use $crate::fmi::ffi;
@@ -423,7 +424,7 @@ macro_rules! export_fmi2 {
                 ffi::VERSION.as_ptr()
             }
             #[no_mangle]
-            pub extern "C" fn fmi2SetDebugLogging(
+            pub unsafe extern "C" fn fmi2SetDebugLogging(
                 c: Component,
                 on: Boolean,
                 n: usize,
@@ -432,7 +433,7 @@ macro_rules! export_fmi2 {
                 unsafe { ffi::set_debug_logging::<M>(c, on, n, cats) }
             }
             #[no_mangle]
-            pub extern "C" fn fmi2Instantiate(
+            pub unsafe extern "C" fn fmi2Instantiate(
                 name: FmiString,
                 fmu_type: c_int,
                 guid: FmiString,
@@ -444,11 +445,11 @@ macro_rules! export_fmi2 {
                 unsafe { ffi::instantiate::<M>(name, fmu_type, guid, callbacks, logging_on) }
             }
             #[no_mangle]
-            pub extern "C" fn fmi2FreeInstance(c: Component) {
+            pub unsafe extern "C" fn fmi2FreeInstance(c: Component) {
                 unsafe { ffi::free_instance::<M>(c) }
             }
             #[no_mangle]
-            pub extern "C" fn fmi2SetupExperiment(
+            pub unsafe extern "C" fn fmi2SetupExperiment(
                 c: Component,
                 _tol_defined: Boolean,
                 _tol: Real,
@@ -459,23 +460,23 @@ macro_rules! export_fmi2 {
                 unsafe { ffi::setup_experiment::<M>(c, start, stop_defined, stop) }
             }
             #[no_mangle]
-            pub extern "C" fn fmi2EnterInitializationMode(c: Component) -> Status {
+            pub unsafe extern "C" fn fmi2EnterInitializationMode(c: Component) -> Status {
                 unsafe { ffi::simple::<M>(c, "fmi2EnterInitializationMode", |i| i.enter_initialization_mode()) }
             }
             #[no_mangle]
-            pub extern "C" fn fmi2ExitInitializationMode(c: Component) -> Status {
+            pub unsafe extern "C" fn fmi2ExitInitializationMode(c: Component) -> Status {
                 unsafe { ffi::simple::<M>(c, "fmi2ExitInitializationMode", |i| i.exit_initialization_mode()) }
             }
             #[no_mangle]
-            pub extern "C" fn fmi2Terminate(c: Component) -> Status {
+            pub unsafe extern "C" fn fmi2Terminate(c: Component) -> Status {
                 unsafe { ffi::simple::<M>(c, "fmi2Terminate", |i| i.terminate()) }
             }
             #[no_mangle]
-            pub extern "C" fn fmi2Reset(c: Component) -> Status {
+            pub unsafe extern "C" fn fmi2Reset(c: Component) -> Status {
                 unsafe { ffi::simple::<M>(c, "fmi2Reset", |i| i.reset()) }
             }
             #[no_mangle]
-            pub extern "C" fn fmi2GetReal(
+            pub unsafe extern "C" fn fmi2GetReal(
                 c: Component,
                 vr: *const ValueReference,
                 n: usize,
@@ -484,7 +485,7 @@ macro_rules! export_fmi2 {
                 unsafe { ffi::get_real::<M>(c, vr, n, value) }
             }
             #[no_mangle]
-            pub extern "C" fn fmi2GetInteger(
+            pub unsafe extern "C" fn fmi2GetInteger(
                 c: Component,
                 vr: *const ValueReference,
                 n: usize,
@@ -493,7 +494,7 @@ macro_rules! export_fmi2 {
                 unsafe { ffi::get_integer::<M>(c, vr, n, value) }
             }
             #[no_mangle]
-            pub extern "C" fn fmi2GetBoolean(
+            pub unsafe extern "C" fn fmi2GetBoolean(
                 c: Component,
                 vr: *const ValueReference,
                 n: usize,
@@ -502,7 +503,7 @@ macro_rules! export_fmi2 {
                 unsafe { ffi::get_none::<M, _>(c, "fmi2GetBoolean", ValueType::Boolean, vr, n, value) }
             }
             #[no_mangle]
-            pub extern "C" fn fmi2GetString(
+            pub unsafe extern "C" fn fmi2GetString(
                 c: Component,
                 vr: *const ValueReference,
                 n: usize,
@@ -511,7 +512,7 @@ macro_rules! export_fmi2 {
                 unsafe { ffi::get_none::<M, _>(c, "fmi2GetString", ValueType::String, vr, n, value) }
             }
             #[no_mangle]
-            pub extern "C" fn fmi2SetReal(
+            pub unsafe extern "C" fn fmi2SetReal(
                 c: Component,
                 vr: *const ValueReference,
                 n: usize,
@@ -520,7 +521,7 @@ macro_rules! export_fmi2 {
                 unsafe { ffi::set_real::<M>(c, vr, n, value) }
             }
             #[no_mangle]
-            pub extern "C" fn fmi2SetInteger(
+            pub unsafe extern "C" fn fmi2SetInteger(
                 c: Component,
                 vr: *const ValueReference,
                 n: usize,
@@ -529,7 +530,7 @@ macro_rules! export_fmi2 {
                 unsafe { ffi::set_integer::<M>(c, vr, n, value) }
             }
             #[no_mangle]
-            pub extern "C" fn fmi2SetBoolean(
+            pub unsafe extern "C" fn fmi2SetBoolean(
                 c: Component,
                 vr: *const ValueReference,
                 n: usize,
@@ -538,7 +539,7 @@ macro_rules! export_fmi2 {
                 unsafe { ffi::set_none::<M, _>(c, "fmi2SetBoolean", ValueType::Boolean, vr, n, value) }
             }
             #[no_mangle]
-            pub extern "C" fn fmi2SetString(
+            pub unsafe extern "C" fn fmi2SetString(
                 c: Component,
                 vr: *const ValueReference,
                 n: usize,
@@ -547,23 +548,27 @@ macro_rules! export_fmi2 {
                 unsafe { ffi::set_none::<M, _>(c, "fmi2SetString", ValueType::String, vr, n, value) }
             }
             #[no_mangle]
-            pub extern "C" fn fmi2GetFMUstate(c: Component, state: *mut FmuStatePtr) -> Status {
+            pub unsafe extern "C" fn fmi2GetFMUstate(c: Component, state: *mut FmuStatePtr) -> Status {
                 unsafe { ffi::get_fmu_state::<M>(c, state) }
             }
             #[no_mangle]
-            pub extern "C" fn fmi2SetFMUstate(c: Component, state: FmuStatePtr) -> Status {
+            pub unsafe extern "C" fn fmi2SetFMUstate(c: Component, state: FmuStatePtr) -> Status {
                 unsafe { ffi::set_fmu_state::<M>(c, state) }
             }
             #[no_mangle]
-            pub extern "C" fn fmi2FreeFMUstate(c: Component, state: *mut FmuStatePtr) -> Status {
+            pub unsafe extern "C" fn fmi2FreeFMUstate(c: Component, state: *mut FmuStatePtr) -> Status {
                 unsafe { ffi::free_fmu_state::<M>(c, state) }
             }
             #[no_mangle]
-            pub extern "C" fn fmi2SerializedFMUstateSize(c: Component, state: FmuStatePtr, size: *mut usize) -> Status {
+            pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
+                c: Component,
+                state: FmuStatePtr,
+                size: *mut usize,
+            ) -> Status {
                 unsafe { ffi::serialized_size::<M>(c, state, size) }
             }
             #[no_mangle]
-            pub extern "C" fn fmi2SerializeFMUstate(
+            pub unsafe extern "C" fn fmi2SerializeFMUstate(
                 c: Component,
                 state: FmuStatePtr,
                 bytes: *mut Byte,
@@ -572,7 +577,7 @@ macro_rules! export_fmi2 {
                 unsafe { ffi::serialize::<M>(c, state, bytes, size) }
             }
             #[no_mangle]
-            pub extern "C" fn fmi2DeSerializeFMUstate(
+            pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
                 c: Component,
                 bytes: *const Byte,
                 size: usize,
@@ -581,7 +586,7 @@ macro_rules! export_fmi2 {
                 unsafe { ffi::deserialize::<M>(c, bytes, size, state) }
             }
             #[no_mangle]
-            pub extern "C" fn fmi2GetDirectionalDerivative(
+            pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
                 c: Component,
                 unknown: *const ValueReference,
                 n_unknown: usize,
@@ -595,7 +600,7 @@ macro_rules! export_fmi2 {
                 }
             }
             #[no_mangle]
-            pub extern "C" fn fmi2SetRealInputDerivatives(
+            pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
                 c: Component,
                 vr: *const ValueReference,
                 n: usize,
@@ -605,7 +610,7 @@ macro_rules! export_fmi2 {
                 unsafe { ffi::set_real_input_derivatives::<M>(c, vr, n, order, value) }
             }
             #[no_mangle]
-            pub extern "C" fn fmi2GetRealOutputDerivatives(
+            pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
                 c: Component,
                 vr: *const ValueReference,
                 n: usize,
@@ -615,31 +620,31 @@ macro_rules! export_fmi2 {
                 unsafe { ffi::get_real_output_derivatives::<M>(c, vr, n, order, value) }
             }
             #[no_mangle]
-            pub extern "C" fn fmi2DoStep(c: Component, t: Real, h: Real, _no_set_prior: Boolean) -> Status {
+            pub unsafe extern "C" fn fmi2DoStep(c: Component, t: Real, h: Real, _no_set_prior: Boolean) -> Status {
                 unsafe { ffi::do_step::<M>(c, t, h) }
             }
             #[no_mangle]
-            pub extern "C" fn fmi2CancelStep(c: Component) -> Status {
+            pub unsafe extern "C" fn fmi2CancelStep(c: Component) -> Status {
                 unsafe { ffi::simple::<M>(c, "fmi2CancelStep", |i| i.cancel_step()) }
             }
             #[no_mangle]
-            pub extern "C" fn fmi2GetStatus(c: Component, kind: c_int, value: *mut Status) -> Status {
+            pub unsafe extern "C" fn fmi2GetStatus(c: Component, kind: c_int, value: *mut Status) -> Status {
                 unsafe { ffi::get_status::<M>(c, kind, value) }
             }
             #[no_mangle]
-            pub extern "C" fn fmi2GetRealStatus(c: Component, kind: c_int, value: *mut Real) -> Status {
+            pub unsafe extern "C" fn fmi2GetRealStatus(c: Component, kind: c_int, value: *mut Real) -> Status {
                 unsafe { ffi::get_real_status::<M>(c, kind, value) }
             }
             #[no_mangle]
-            pub extern "C" fn fmi2GetIntegerStatus(c: Component, kind: c_int, value: *mut Integer) -> Status {
+            pub unsafe extern "C" fn fmi2GetIntegerStatus(c: Component, kind: c_int, value: *mut Integer) -> Status {
                 unsafe { ffi::get_no_status::<M, _>(c, "fmi2GetIntegerStatus", kind, value) }
             }
             #[no_mangle]
-            pub extern "C" fn fmi2GetBooleanStatus(c: Component, kind: c_int, value: *mut Boolean) -> Status {
+            pub unsafe extern "C" fn fmi2GetBooleanStatus(c: Component, kind: c_int, value: *mut Boolean) -> Status {
                 unsafe { ffi::get_boolean_status::<M>(c, kind, value) }
             }
             #[no_mangle]
-            pub extern "C" fn fmi2GetStringStatus(c: Component, kind: c_int, value: *mut FmiString) -> Status {
+            pub unsafe extern "C" fn fmi2GetStringStatus(c: Component, kind: c_int, value: *mut FmiString) -> Status {
                 unsafe { ffi::get_no_status::<M, _>(c, "fmi2GetStringStatus", kind, value) }
             }
         }
