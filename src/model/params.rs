@@ -146,7 +146,7 @@ impl Default for Params {
 pub struct ParamError {
     pub name: &'static str,
     pub value: f64,
-    pub reason: &'static str,
+    pub reason: String,
 }
 
 impl fmt::Display for ParamError {
@@ -262,11 +262,15 @@ impl Params {
                 }
             };
             if let Some(reason) = reason {
-                return Err(ParamError { name, value, reason });
+                return Err(ParamError { name, value, reason: reason.into() });
             }
         }
         if self.p10 <= self.pa {
-            return Err(ParamError { name: "P10", value: self.p10, reason: "must exceed the atmospheric pressure PA" });
+            return Err(ParamError {
+                name: "P10",
+                value: self.p10,
+                reason: "must exceed the atmospheric pressure PA".into(),
+            });
         }
         Ok(())
     }
@@ -303,7 +307,7 @@ mod tests {
         let e = Params { kc: f64::NAN, ..Params::default() }.validate().unwrap_err();
         assert_eq!(e.name, "Kc");
         let e = Params { mrl: 0.0, ..Params::default() }.validate().unwrap_err();
-        assert_eq!((e.name, e.reason), ("Mrl", "must be positive"));
+        assert_eq!((e.name, e.reason.as_str()), ("Mrl", "must be positive"));
         let e = Params { p10: 0.09e6, ..Params::default() }.validate().unwrap_err();
         assert_eq!(e.name, "P10");
     }

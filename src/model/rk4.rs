@@ -1,8 +1,49 @@
 //! The paper's scheme: classical fourth-order Runge–Kutta, a communication step split into equal
 //! sub-steps no longer than `max_step`, the inputs held (or linear) over the step.
 
+use super::params::ParamError;
 use super::state_space::{Inputs, StateSpace};
-use nalgebra::DVector;
+use nalgebra::{Complex, DVector};
+
+/// |R(z)| of RK4's amplification R(z) = 1 + z + z²/2 + z³/6 + z⁴/24.
+fn amplification(z: Complex<f64>) -> f64 {
+    (1.0 + z * (1.0 + z * (0.5 + z * (1.0 / 6.0 + z / 24.0)))).norm()
+}
+
+/// The largest step for which every mode of the model stays inside RK4's stability region.
+pub fn stable_step_limit(ss: &StateSpace) -> f64 {
+    let eigenvalues = ss.a.complex_eigenvalues();
+    let mut limit = f64::INFINITY;
+    for &lambda in eigenvalues.iter().filter(|l| l.norm() > 1e-9) {
+        // The region is star-shaped about 0 and reaches |z| ≈ 2.8: bisect along the ray.
+        let (mut stable, mut unstable) = (0.0, 3.0 / lambda.norm());
+        for _ in 0..60 {
+            let mid = 0.5 * (stable + unstable);
+            if amplification(lambda * mid) <= 1.0 + 1e-12 {
+                stable = mid;
+            } else {
+                unstable = mid;
+            }
+        }
+        limit = limit.min(stable);
+    }
+    limit
+}
+
+/// Refuses an `rk4_step` that would let a mode of the model grow.
+pub fn check_stability(ss: &StateSpace, max_step: f64) -> Result<(), ParamError> {
+    let limit = stable_step_limit(ss);
+    if max_step <= limit {
+        return Ok(());
+    }
+    Err(ParamError {
+        name: "rk4_step",
+        value: max_step,
+        reason: format!(
+            "is beyond RK4's stability limit {limit:.4e} s for this parameter set; use integrator = exact or a smaller rk4_step"
+        ),
+    })
+}
 
 /// Number of equal sub-steps no longer than `max_step` (tolerant of rounding: 0.01/0.0025 is 4).
 pub fn substeps(h: f64, max_step: f64) -> usize {
@@ -55,6 +96,37 @@ pub fn advance(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    use crate::model::params::{Integrator, Params};
+
+    #[test]
+    fn the_papers_step_is_stable_for_the_papers_truck() {
+        let ss = StateSpace::new(&Params::default());
+        let limit = stable_step_limit(&ss);
+        assert!(limit > 0.0025, "{limit}");
+        check_stability(&ss, 0.0025).unwrap();
+    }
+
+    /// A small orifice resistance makes the chamber exchange fast (τ ≈ 0.2 ms at RF = 1e4).
+    #[test]
+    fn a_fast_orifice_is_refused_at_the_default_step() {
+        let p = Params { rf: 1e4, integrator: Integrator::Rk4, ..Params::default() };
+        let ss = StateSpace::new(&p);
+        let e = check_stability(&ss, p.rk4_step).unwrap_err();
+        assert_eq!(e.name, "rk4_step");
+        let limit = stable_step_limit(&ss);
+        // Just inside the limit the integration does not grow; just outside it does.
+        for (step, grows) in [(0.95 * limit, false), (1.05 * limit, true)] {
+            let mut x = ss.equilibrium(&Inputs::from_element(0.0));
+            x[0] = 0.01;
+            let mut stages = Stages::new(x.len());
+            for _ in 0..4000 {
+                advance(&ss, &mut x, step, step, &Inputs::zeros(), &Inputs::zeros(), &mut stages);
+            }
+            let bounded = x.iter().all(|v| v.abs() <= 1.0);
+            assert_eq!(!bounded, grows, "step {step}: {}", x.amax());
+        }
+    }
 
     #[test]
     fn substeps_round_sensibly() {

@@ -28,8 +28,7 @@ pub struct Simulation {
 impl Simulation {
     /// Starts at static equilibrium for the road elevations q.
     pub fn at_equilibrium(params: Params, q: &Inputs) -> Result<Self, ParamError> {
-        params.validate()?;
-        let ss = StateSpace::new(&params);
+        let ss = Self::model(&params)?;
         let x = ss.equilibrium(q);
         let n = x.len();
         Ok(Simulation {
@@ -41,6 +40,16 @@ impl Simulation {
             stages: Stages::new(n),
             exact: Vec::with_capacity(CACHED_STEP_SIZES),
         })
+    }
+
+    /// The state space of a parameter set the chosen integrator can run.
+    fn model(params: &Params) -> Result<StateSpace, ParamError> {
+        params.validate()?;
+        let ss = StateSpace::new(params);
+        if params.integrator == Integrator::Rk4 {
+            rk4::check_stability(&ss, params.rk4_step)?;
+        }
+        Ok(ss)
     }
 
     pub fn params(&self) -> &Params {
@@ -67,9 +76,8 @@ impl Simulation {
     /// Changes parameters mid-run (e.g. the orifice resistance): the state stays continuous.
     /// The suspension type fixes the state layout, so it cannot change here.
     pub fn retune(&mut self, params: Params) -> Result<(), ParamError> {
-        params.validate()?;
         assert_eq!(params.rear_suspension, self.params.rear_suspension, "the suspension type is fixed during a run");
-        self.ss = StateSpace::new(&params);
+        self.ss = Self::model(&params)?;
         self.params = params;
         self.exact.clear();
         Ok(())
