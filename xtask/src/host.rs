@@ -1,0 +1,448 @@
+//! A small FMI 2.0 Co-Simulation host: it dlopens an FMU binary and drives its C ABI the way an
+//! importer does, so `simulate` and the C-API tests exercise the real shared library.
+
+use std::ffi::{c_char, c_int, c_void, CStr, CString};
+use std::fmt;
+use std::os::unix::ffi::OsStrExt;
+use std::path::Path;
+use std::sync::{Mutex, PoisonError};
+
+use crate::Result;
+
+/// Every function of the FMI 2.0 Co-Simulation API. Importers such as fmpy resolve all of them
+/// when they load a binary, so one missing symbol makes the FMU unusable.
+pub const FMI2_FUNCTIONS: [&str; 34] = [
+    "fmi2GetTypesPlatform",
+    "fmi2GetVersion",
+    "fmi2SetDebugLogging",
+    "fmi2Instantiate",
+    "fmi2FreeInstance",
+    "fmi2SetupExperiment",
+    "fmi2EnterInitializationMode",
+    "fmi2ExitInitializationMode",
+    "fmi2Terminate",
+    "fmi2Reset",
+    "fmi2GetReal",
+    "fmi2GetInteger",
+    "fmi2GetBoolean",
+    "fmi2GetString",
+    "fmi2SetReal",
+    "fmi2SetInteger",
+    "fmi2SetBoolean",
+    "fmi2SetString",
+    "fmi2GetFMUstate",
+    "fmi2SetFMUstate",
+    "fmi2FreeFMUstate",
+    "fmi2SerializedFMUstateSize",
+    "fmi2SerializeFMUstate",
+    "fmi2DeSerializeFMUstate",
+    "fmi2GetDirectionalDerivative",
+    "fmi2SetRealInputDerivatives",
+    "fmi2GetRealOutputDerivatives",
+    "fmi2DoStep",
+    "fmi2CancelStep",
+    "fmi2GetStatus",
+    "fmi2GetRealStatus",
+    "fmi2GetIntegerStatus",
+    "fmi2GetBooleanStatus",
+    "fmi2GetStringStatus",
+];
+
+/// fmi2Status; `Invalid` keeps a value outside the standard's range instead of hiding it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[must_use]
+pub enum Status {
+    Ok,
+    Warning,
+    Discard,
+    Error,
+    Fatal,
+    Pending,
+    Invalid(i32),
+}
+
+impl Status {
+    fn from_raw(raw: c_int) -> Status {
+        match raw {
+            0 => Status::Ok,
+            1 => Status::Warning,
+            2 => Status::Discard,
+            3 => Status::Error,
+            4 => Status::Fatal,
+            5 => Status::Pending,
+            other => Status::Invalid(other),
+        }
+    }
+}
+
+/// fmi2Type.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FmuType {
+    ModelExchange = 0,
+    CoSimulation = 1,
+}
+
+/// Which callbacks fmi2Instantiate gets: tests also need the malformed variants.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Callbacks {
+    Complete,
+    WithoutLogger,
+    Null,
+}
+
+/// One call of the FMU's logger, with the `%%` the FMU doubles turned back into `%`.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct LogRecord {
+    pub instance_name: String,
+    pub status: Status,
+    pub category: String,
+    pub message: String,
+}
+
+type Component = *mut c_void;
+type LogSink = Mutex<Vec<LogRecord>>;
+/// Declared without the variadic tail: the FMU never passes variadic arguments.
+type Logger = extern "C" fn(*mut c_void, *const c_char, c_int, *const c_char, *const c_char);
+
+/// fmi2CallbackFunctions; only the FMU reads it.
+#[repr(C)]
+struct CallbackFunctions {
+    logger: Option<Logger>,
+    allocate_memory: Option<unsafe extern "C" fn(usize, usize) -> *mut c_void>,
+    free_memory: Option<unsafe extern "C" fn(*mut c_void)>,
+    step_finished: Option<extern "C" fn(*mut c_void, c_int)>,
+    component_environment: *mut c_void,
+}
+
+/// Declares the typed entry points the host calls and resolves them from a dlopen handle.
+macro_rules! fmi_api {
+    ($($field:ident = $symbol:literal: fn($($arg:ty),*) $(-> $ret:ty)?;)*) => {
+        struct Api {
+            $($field: unsafe extern "C" fn($($arg),*) $(-> $ret)?,)*
+        }
+
+        impl Api {
+            /// Safety: `handle` must be a live dlopen handle of an FMI 2.0 binary.
+            unsafe fn resolve(handle: *mut c_void) -> Result<Api> {
+                Ok(Api {
+                    $($field: std::mem::transmute::<*mut c_void, unsafe extern "C" fn($($arg),*) $(-> $ret)?>(
+                        symbol(handle, $symbol)?,
+                    ),)*
+                })
+            }
+        }
+    };
+}
+
+fmi_api! {
+    get_types_platform = "fmi2GetTypesPlatform": fn() -> *const c_char;
+    get_version = "fmi2GetVersion": fn() -> *const c_char;
+    instantiate = "fmi2Instantiate": fn(*const c_char, c_int, *const c_char, *const c_char,
+        *const CallbackFunctions, c_int, c_int) -> Component;
+    free_instance = "fmi2FreeInstance": fn(Component);
+    setup_experiment = "fmi2SetupExperiment": fn(Component, c_int, f64, f64, c_int, f64) -> c_int;
+    enter_initialization_mode = "fmi2EnterInitializationMode": fn(Component) -> c_int;
+    exit_initialization_mode = "fmi2ExitInitializationMode": fn(Component) -> c_int;
+    terminate = "fmi2Terminate": fn(Component) -> c_int;
+    reset = "fmi2Reset": fn(Component) -> c_int;
+    get_real = "fmi2GetReal": fn(Component, *const u32, usize, *mut f64) -> c_int;
+    get_integer = "fmi2GetInteger": fn(Component, *const u32, usize, *mut c_int) -> c_int;
+    set_real = "fmi2SetReal": fn(Component, *const u32, usize, *const f64) -> c_int;
+    set_integer = "fmi2SetInteger": fn(Component, *const u32, usize, *const c_int) -> c_int;
+    do_step = "fmi2DoStep": fn(Component, f64, f64, c_int) -> c_int;
+    cancel_step = "fmi2CancelStep": fn(Component) -> c_int;
+}
+
+/// Safety: `handle` must be a live dlopen handle.
+unsafe fn symbol(handle: *mut c_void, name: &str) -> Result<*mut c_void> {
+    let c_name = CString::new(name).expect("symbol names have no NUL");
+    let address = libc::dlsym(handle, c_name.as_ptr());
+    if address.is_null() {
+        Err(format!("missing symbol {name}").into())
+    } else {
+        Ok(address)
+    }
+}
+
+/// Safety: `text` is NULL or points to a NUL-terminated string.
+unsafe fn text(text: *const c_char) -> String {
+    if text.is_null() {
+        String::new()
+    } else {
+        CStr::from_ptr(text).to_string_lossy().into_owned()
+    }
+}
+
+/// The logger handed to the FMU: appends to the instance's `LogSink` in `environment`.
+extern "C" fn record_log(
+    environment: *mut c_void,
+    instance_name: *const c_char,
+    status: c_int,
+    category: *const c_char,
+    message: *const c_char,
+) {
+    if environment.is_null() {
+        return;
+    }
+    // SAFETY: the only environment this host registers is its instance's boxed LogSink, which
+    // outlives the instance; the strings come from the FMU as C strings or NULL.
+    let (sink, record) = unsafe {
+        let record = LogRecord {
+            instance_name: text(instance_name),
+            status: Status::from_raw(status),
+            category: text(category),
+            message: text(message).replace("%%", "%"),
+        };
+        (&*(environment as *const LogSink), record)
+    };
+    sink.lock().unwrap_or_else(PoisonError::into_inner).push(record);
+}
+
+/// A loaded FMU binary; dlclose when dropped (instances borrow it, so they go first).
+pub struct Library {
+    handle: *mut c_void,
+    api: Api,
+}
+
+impl Library {
+    /// dlopens `path` and checks that it exports every function of `FMI2_FUNCTIONS`.
+    pub fn load(path: &Path) -> Result<Library> {
+        let c_path = CString::new(path.as_os_str().as_bytes())?;
+        // SAFETY: a valid C string; the handle is closed on every path below.
+        let handle = unsafe { libc::dlopen(c_path.as_ptr(), libc::RTLD_NOW | libc::RTLD_LOCAL) };
+        if handle.is_null() {
+            // SAFETY: dlerror returns NULL or a C string describing the failed dlopen.
+            let reason = unsafe { text(libc::dlerror()) };
+            return Err(format!("cannot load {}: {reason}", path.display()).into());
+        }
+        // SAFETY: `handle` is live until the dlclose below or Library's drop.
+        let resolved = unsafe {
+            FMI2_FUNCTIONS
+                .iter()
+                .try_for_each(|name| symbol(handle, name).map(drop))
+                .and_then(|()| Api::resolve(handle))
+        };
+        match resolved {
+            Ok(api) => Ok(Library { handle, api }),
+            Err(error) => {
+                // SAFETY: nothing from this handle is kept.
+                unsafe { libc::dlclose(handle) };
+                Err(format!("{}: {error}", path.display()).into())
+            }
+        }
+    }
+
+    /// fmi2GetTypesPlatform.
+    pub fn types_platform(&self) -> String {
+        // SAFETY: the function takes no arguments and returns a static C string.
+        unsafe { text((self.api.get_types_platform)()) }
+    }
+
+    /// fmi2GetVersion.
+    pub fn version(&self) -> String {
+        // SAFETY: as for types_platform.
+        unsafe { text((self.api.get_version)()) }
+    }
+}
+
+impl Drop for Library {
+    fn drop(&mut self) {
+        // SAFETY: every Instance borrows the Library, so none is alive here.
+        unsafe { libc::dlclose(self.handle) };
+    }
+}
+
+/// The arguments of fmi2Instantiate, including ones a well-behaved importer never passes.
+#[derive(Debug, Clone, Copy)]
+pub struct Instantiation<'a> {
+    pub name: Option<&'a str>,
+    pub fmu_type: FmuType,
+    pub guid: &'a str,
+    pub callbacks: Callbacks,
+    pub logging_on: bool,
+}
+
+/// fmi2Instantiate returned NULL; `log` holds what the FMU said about it.
+#[derive(Debug)]
+pub struct Rejected {
+    pub log: Vec<LogRecord>,
+}
+
+impl fmt::Display for Rejected {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "fmi2Instantiate returned NULL")?;
+        self.log.iter().try_for_each(|record| write!(f, "\n  {:?}: {}", record.status, record.message))
+    }
+}
+
+impl std::error::Error for Rejected {}
+
+/// One FMU instance; fmi2FreeInstance when dropped.
+pub struct Instance<'lib> {
+    library: &'lib Library,
+    component: Component,
+    log: Box<LogSink>,
+    // Kept alive for the instance's lifetime: the FMU may hold on to the pointer.
+    _callbacks: Box<CallbackFunctions>,
+}
+
+impl<'lib> Instance<'lib> {
+    /// A Co-Simulation instance with complete callbacks, as an importer creates it.
+    pub fn instantiate(
+        library: &'lib Library,
+        name: &str,
+        guid: &str,
+        logging_on: bool,
+    ) -> std::result::Result<Instance<'lib>, Rejected> {
+        Instance::instantiate_with(
+            library,
+            &Instantiation {
+                name: Some(name),
+                fmu_type: FmuType::CoSimulation,
+                guid,
+                callbacks: Callbacks::Complete,
+                logging_on,
+            },
+        )
+    }
+
+    /// fmi2Instantiate with arbitrary arguments. The strings passed are overwritten after the
+    /// call, so an FMU that keeps our pointers instead of copying shows it in its log.
+    pub fn instantiate_with(
+        library: &'lib Library,
+        arguments: &Instantiation,
+    ) -> std::result::Result<Instance<'lib>, Rejected> {
+        let log: Box<LogSink> = Box::default();
+        let callbacks = Box::new(CallbackFunctions {
+            logger: (arguments.callbacks == Callbacks::Complete).then_some(record_log as Logger),
+            allocate_memory: Some(libc::calloc),
+            free_memory: Some(libc::free),
+            step_finished: None,
+            component_environment: &*log as *const LogSink as *mut c_void,
+        });
+        let mut name = arguments.name.map(c_bytes);
+        let mut guid = c_bytes(arguments.guid);
+        // SAFETY: the strings are NUL-terminated and live through the call; the callbacks and
+        // the log sink live as long as the returned instance.
+        let component = unsafe {
+            (library.api.instantiate)(
+                name.as_ref().map_or(std::ptr::null(), |name| name.as_ptr().cast()),
+                arguments.fmu_type as c_int,
+                guid.as_ptr().cast(),
+                std::ptr::null(),
+                match arguments.callbacks {
+                    Callbacks::Null => std::ptr::null(),
+                    _ => &*callbacks,
+                },
+                0,
+                c_int::from(arguments.logging_on),
+            )
+        };
+        name.iter_mut().chain([&mut guid]).for_each(|bytes| scrub(bytes));
+        if component.is_null() {
+            return Err(Rejected { log: log.lock().unwrap_or_else(PoisonError::into_inner).clone() });
+        }
+        Ok(Instance { library, component, log, _callbacks: callbacks })
+    }
+
+    /// Everything the FMU logged for this instance so far.
+    pub fn log(&self) -> Vec<LogRecord> {
+        self.log.lock().unwrap_or_else(PoisonError::into_inner).clone()
+    }
+
+    /// fmi2SetupExperiment; `None` leaves tolerance or stop time undefined.
+    pub fn setup_experiment(&mut self, tolerance: Option<f64>, start: f64, stop: Option<f64>) -> Status {
+        // SAFETY: a live component; plain values.
+        Status::from_raw(unsafe {
+            (self.library.api.setup_experiment)(
+                self.component,
+                c_int::from(tolerance.is_some()),
+                tolerance.unwrap_or(0.0),
+                start,
+                c_int::from(stop.is_some()),
+                stop.unwrap_or(0.0),
+            )
+        })
+    }
+
+    pub fn enter_initialization_mode(&mut self) -> Status {
+        // SAFETY: a live component.
+        Status::from_raw(unsafe { (self.library.api.enter_initialization_mode)(self.component) })
+    }
+
+    pub fn exit_initialization_mode(&mut self) -> Status {
+        // SAFETY: a live component.
+        Status::from_raw(unsafe { (self.library.api.exit_initialization_mode)(self.component) })
+    }
+
+    pub fn terminate(&mut self) -> Status {
+        // SAFETY: a live component.
+        Status::from_raw(unsafe { (self.library.api.terminate)(self.component) })
+    }
+
+    pub fn reset(&mut self) -> Status {
+        // SAFETY: a live component.
+        Status::from_raw(unsafe { (self.library.api.reset)(self.component) })
+    }
+
+    /// fmi2DoStep with noSetFMUStatePriorToCurrentPoint = true, as fmpy calls it.
+    pub fn do_step(&mut self, current_time: f64, step: f64) -> Status {
+        // SAFETY: a live component; plain values.
+        Status::from_raw(unsafe { (self.library.api.do_step)(self.component, current_time, step, 1) })
+    }
+
+    pub fn cancel_step(&mut self) -> Status {
+        // SAFETY: a live component.
+        Status::from_raw(unsafe { (self.library.api.cancel_step)(self.component) })
+    }
+
+    pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Status {
+        assert_eq!(vrs.len(), values.len(), "one value per value reference");
+        // SAFETY: both arrays hold vrs.len() elements.
+        Status::from_raw(unsafe {
+            (self.library.api.set_real)(self.component, vrs.as_ptr(), vrs.len(), values.as_ptr())
+        })
+    }
+
+    pub fn get_real(&self, vrs: &[u32], values: &mut [f64]) -> Status {
+        assert_eq!(vrs.len(), values.len(), "one value per value reference");
+        // SAFETY: both arrays hold vrs.len() elements.
+        Status::from_raw(unsafe {
+            (self.library.api.get_real)(self.component, vrs.as_ptr(), vrs.len(), values.as_mut_ptr())
+        })
+    }
+
+    pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Status {
+        assert_eq!(vrs.len(), values.len(), "one value per value reference");
+        // SAFETY: both arrays hold vrs.len() elements.
+        Status::from_raw(unsafe {
+            (self.library.api.set_integer)(self.component, vrs.as_ptr(), vrs.len(), values.as_ptr())
+        })
+    }
+
+    pub fn get_integer(&self, vrs: &[u32], values: &mut [i32]) -> Status {
+        assert_eq!(vrs.len(), values.len(), "one value per value reference");
+        // SAFETY: both arrays hold vrs.len() elements.
+        Status::from_raw(unsafe {
+            (self.library.api.get_integer)(self.component, vrs.as_ptr(), vrs.len(), values.as_mut_ptr())
+        })
+    }
+}
+
+impl Drop for Instance<'_> {
+    fn drop(&mut self) {
+        // SAFETY: the component came from fmi2Instantiate and is freed exactly once.
+        unsafe { (self.library.api.free_instance)(self.component) };
+    }
+}
+
+/// `text` as a NUL-terminated buffer; an interior NUL is a caller bug.
+fn c_bytes(text: &str) -> Vec<u8> {
+    CString::new(text).expect("FMI strings have no NUL").into_bytes_with_nul()
+}
+
+/// Overwrites a C string we lent to the FMU, keeping its terminator.
+fn scrub(bytes: &mut [u8]) {
+    let end = bytes.len() - 1;
+    bytes[..end].fill(b'#');
+}

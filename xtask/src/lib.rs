@@ -1,0 +1,14 @@
+//! The tasks behind `cargo xtask …`: packing the FMU, simulating it through its C ABI, and
+//! running every test stage. A library so that the integration tests can reuse the FMI host.
+
+pub mod command;
+pub mod host;
+pub mod model;
+pub mod package;
+pub mod paths;
+pub mod road;
+pub mod simulate;
+pub mod test_runner;
+
+/// Tasks report failures as text for a person; no caller matches on error kinds.
+pub type Result<T> = std::result::Result<T, Box<dyn std::error::Error>>;

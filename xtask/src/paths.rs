@@ -1,0 +1,22 @@
+//! Where the workspace, its target directory and the packed FMU are, independent of the
+//! directory `cargo xtask` was started from.
+
+use std::path::{Path, PathBuf};
+
+/// The workspace root: xtask lives one level below it.
+pub fn workspace_root() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR")).parent().expect("xtask sits inside the workspace")
+}
+
+/// Cargo's target directory: `CARGO_TARGET_DIR` (made absolute) or `<workspace>/target`.
+pub fn target_dir() -> PathBuf {
+    match std::env::var_os("CARGO_TARGET_DIR") {
+        Some(dir) => std::path::absolute(&dir).unwrap_or_else(|_| PathBuf::from(dir)),
+        None => workspace_root().join("target"),
+    }
+}
+
+/// The archive `cargo xtask fmu` writes (INTERFACE.md fixes this path).
+pub fn fmu_path() -> PathBuf {
+    target_dir().join("fmu").join("VehicleCargo.fmu")
+}

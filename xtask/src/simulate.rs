@@ -1,0 +1,322 @@
+//! `cargo xtask simulate`: the paper's comparison of air and leaf rear suspension on an ISO 8608
+//! road, run on the packed FMU through its C ABI exactly as an importer would run it.
+
+use std::fs::{self, File};
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+use vehicle_cargo::package::MODEL_IDENTIFIER;
+
+use crate::host::{Instance, Library, Status};
+use crate::model::{vr, Suspension, INPUTS, OUTPUTS};
+use crate::road::{Road, RoadSpec};
+use crate::{package, paths, Result};
+
+const USAGE: &str = "\
+usage: cargo xtask simulate [options]
+
+Packs the FMU, loads its binary and runs it over an ISO 8608 road, then prints the RMS of
+every output per rear suspension and E = (rms_leaf - rms_air) / rms_leaf.
+
+options:
+  --stop-time S           simulated seconds (default 60)
+  --speed V               vehicle speed in m/s (default 20)
+  --road-class C          ISO 8608 class A...H (default B)
+  --seed N                road seed (default 1)
+  --suspension air|leaf|both   (default both)
+  --rf RF                 orifice resistance RF in Pa.s/kg (default: the FMU's start value)
+  --step H                communication step in s (default 0.0025)
+  --out DIR               where the CSV files go (default target/simulate)";
+
+/// RMS values skip the first second: a safety margin for the start of the road.
+const RMS_FROM: f64 = 1.0;
+
+#[derive(Debug)]
+struct Options {
+    stop_time: f64,
+    road: RoadSpec,
+    suspensions: Vec<Suspension>,
+    rf: Option<f64>,
+    step: f64,
+    out: PathBuf,
+}
+
+/// The options, or `None` when help was asked for.
+fn parse(args: &[String]) -> Result<Option<Options>> {
+    let mut options = Options {
+        stop_time: 60.0,
+        road: RoadSpec { class: "B".parse()?, speed: 20.0, seed: 1 },
+        suspensions: vec![Suspension::Air, Suspension::Leaf],
+        rf: None,
+        step: 0.0025,
+        out: paths::target_dir().join("simulate"),
+    };
+    let mut args = args.iter();
+    while let Some(arg) = args.next() {
+        if arg == "--help" || arg == "-h" {
+            return Ok(None);
+        }
+        let (name, inline) = match arg.split_once('=') {
+            Some((name, value)) => (name, Some(value.to_owned())),
+            None => (arg.as_str(), None),
+        };
+        let value = match inline.or_else(|| args.next().cloned()) {
+            Some(value) => value,
+            None => return Err(format!("{name} needs a value\n\n{USAGE}").into()),
+        };
+        let invalid = |error: &dyn std::fmt::Display| format!("{name} {value}: {error}");
+        let number = || value.parse::<f64>().map_err(|e| invalid(&e));
+        match name {
+            "--stop-time" => options.stop_time = number()?,
+            "--speed" => options.road.speed = number()?,
+            "--road-class" => options.road.class = value.parse().map_err(|e| invalid(&e))?,
+            "--seed" => options.road.seed = value.parse().map_err(|e| invalid(&e))?,
+            "--rf" => options.rf = Some(number()?),
+            "--step" => options.step = number()?,
+            "--out" => options.out = PathBuf::from(&value),
+            "--suspension" => {
+                options.suspensions = match value.as_str() {
+                    "air" => vec![Suspension::Air],
+                    "leaf" => vec![Suspension::Leaf],
+                    "both" => vec![Suspension::Air, Suspension::Leaf],
+                    _ => return Err(invalid(&"expected air, leaf or both").into()),
+                }
+            }
+            _ => return Err(format!("unknown option {name}\n\n{USAGE}").into()),
+        }
+    }
+    let positive = |x: f64| x.is_finite() && x > 0.0;
+    if !(positive(options.step) && positive(options.road.speed)) {
+        return Err("--step and --speed must be positive".into());
+    }
+    if !options.stop_time.is_finite() || options.stop_time <= RMS_FROM {
+        return Err(format!("--stop-time must exceed {RMS_FROM} s (RMS skips the first second)").into());
+    }
+    Ok(Some(options))
+}
+
+impl Options {
+    /// The number of steps; the stop time must be a whole number of them.
+    fn steps(&self) -> Result<usize> {
+        let steps = (self.stop_time / self.step).round();
+        if (steps * self.step - self.stop_time).abs() > 1e-9 * self.stop_time {
+            return Err(format!("--stop-time {} is no multiple of --step {}", self.stop_time, self.step).into());
+        }
+        Ok(steps as usize)
+    }
+}
+
+/// One run: per communication point, time, q1..q4 and the outputs.
+struct Trace {
+    suspension: Suspension,
+    rows: Vec<[f64; 1 + INPUTS.len() + OUTPUTS.len()]>,
+    fmu_time: Duration,
+}
+
+impl Trace {
+    fn write_csv(&self, path: &Path) -> Result<()> {
+        let mut csv = BufWriter::new(File::create(path)?);
+        writeln!(csv, "time,{},{}", INPUTS.join(","), OUTPUTS.join(","))?;
+        for row in &self.rows {
+            let line: Vec<String> = row.iter().copied().map(csv_number).collect();
+            writeln!(csv, "{}", line.join(","))?;
+        }
+        Ok(csv.flush()?)
+    }
+
+    /// RMS of every output over t >= RMS_FROM.
+    fn rms(&self) -> [f64; OUTPUTS.len()] {
+        let kept: Vec<_> = self.rows.iter().filter(|row| row[0] >= RMS_FROM - 1e-9).collect();
+        std::array::from_fn(|output| {
+            let column = 1 + INPUTS.len() + output;
+            (kept.iter().map(|row| row[column] * row[column]).sum::<f64>() / kept.len() as f64).sqrt()
+        })
+    }
+}
+
+pub fn run(args: &[String]) -> Result<()> {
+    let Some(options) = parse(args)? else {
+        println!("{USAGE}");
+        return Ok(());
+    };
+    let fmu = package::build()?;
+    fs::create_dir_all(&options.out)?;
+    let binary = options.out.join(format!("{MODEL_IDENTIFIER}.so"));
+    fs::write(&binary, package::read_entry(&fmu, &package::binary_entry())?)?;
+    let model_description = String::from_utf8(package::read_entry(&fmu, package::MODEL_DESCRIPTION_ENTRY)?)?;
+    let guid = package::guid(&model_description).ok_or("modelDescription.xml has no guid")?;
+    let library = Library::load(&binary)?;
+    let mut traces = Vec::new();
+    for &suspension in &options.suspensions {
+        let trace = simulate(&library, guid, suspension, &options)?;
+        let csv = options.out.join(format!("{}.csv", suspension.name()));
+        trace.write_csv(&csv)?;
+        println!(
+            "{}: {} steps, {:.3} s in the FMU, {}",
+            suspension.name(),
+            trace.rows.len() - 1,
+            trace.fmu_time.as_secs_f64(),
+            csv.display()
+        );
+        traces.push(trace);
+    }
+    print!("{}", table(&options, &traces));
+    Ok(())
+}
+
+/// Shortest text that reads back as the same f64; exponent form only far from 1, where the
+/// plain form would be long rows of zeros.
+fn csv_number(x: f64) -> String {
+    if x == 0.0 || (1e-4..1e6).contains(&x.abs()) {
+        x.to_string()
+    } else {
+        format!("{x:e}")
+    }
+}
+
+/// A non-OK status as an error carrying what the FMU logged.
+fn check(fmu: &Instance, status: Status, call: &str) -> Result<()> {
+    if status == Status::Ok {
+        return Ok(());
+    }
+    let log: Vec<String> = fmu.log().into_iter().map(|record| record.message).collect();
+    Err(format!("{call} returned {status:?}; the FMU logged: {}", log.join(" | ")).into())
+}
+
+fn simulate(library: &Library, guid: &str, suspension: Suspension, options: &Options) -> Result<Trace> {
+    let steps = options.steps()?;
+    let name = format!("{MODEL_IDENTIFIER}-{}", suspension.name());
+    let mut fmu = Instance::instantiate(library, &name, guid, false)?;
+    let status = fmu.set_integer(&[vr(Suspension::VARIABLE)], &[suspension.value()]);
+    check(&fmu, status, "fmi2SetInteger(rearSuspension)")?;
+    if let Some(rf) = options.rf {
+        let status = fmu.set_real(&[vr("RF")], &[rf]);
+        check(&fmu, status, "fmi2SetReal(RF)")?;
+    }
+    let status = fmu.setup_experiment(None, 0.0, Some(options.stop_time));
+    check(&fmu, status, "fmi2SetupExperiment")?;
+    let status = fmu.enter_initialization_mode();
+    check(&fmu, status, "fmi2EnterInitializationMode")?;
+    // The wheelbase comes from the FMU's own parameters, so the road delay matches the model.
+    let mut axle_distances = [0.0; 2];
+    let status = fmu.get_real(&[vr("L1"), vr("L2")], &mut axle_distances);
+    check(&fmu, status, "fmi2GetReal(L1, L2)")?;
+    let road = Road::generate(&options.road, axle_distances.iter().sum(), options.step, options.stop_time);
+    let (inputs, outputs) = (INPUTS.map(vr), OUTPUTS.map(vr));
+    let status = fmu.set_real(&inputs, &road.at(0.0));
+    check(&fmu, status, "fmi2SetReal(q1..q4)")?;
+    let status = fmu.exit_initialization_mode();
+    check(&fmu, status, "fmi2ExitInitializationMode")?;
+
+    let mut rows = Vec::with_capacity(steps + 1);
+    let mut fmu_time = Duration::ZERO;
+    let mut y = [0.0; OUTPUTS.len()];
+    for k in 0..=steps {
+        let t = k as f64 * options.step;
+        let q = road.at(t);
+        let started = Instant::now();
+        let status = fmu.set_real(&inputs, &q);
+        check(&fmu, status, "fmi2SetReal(q1..q4)")?;
+        let status = fmu.get_real(&outputs, &mut y);
+        check(&fmu, status, "fmi2GetReal(outputs)")?;
+        if k < steps {
+            let status = fmu.do_step(t, options.step);
+            check(&fmu, status, &format!("fmi2DoStep at t = {t}"))?;
+        }
+        fmu_time += started.elapsed();
+        let mut row = [t; 1 + INPUTS.len() + OUTPUTS.len()];
+        row[1..=INPUTS.len()].copy_from_slice(&q);
+        row[1 + INPUTS.len()..].copy_from_slice(&y);
+        rows.push(row);
+    }
+    let status = fmu.terminate();
+    check(&fmu, status, "fmi2Terminate")?;
+    Ok(Trace { suspension, rows, fmu_time })
+}
+
+/// The RMS table; E columns only when both suspensions ran. MODEL.md asks for E from RMS and
+/// from mean-square values, since the paper's figures may be the latter.
+fn table(options: &Options, traces: &[Trace]) -> String {
+    let road = &options.road;
+    let mut text = format!(
+        "\nISO 8608 class {} road, {} m/s, seed {}, {} s at {} s steps; RMS over t >= {RMS_FROM} s\n",
+        road.class, road.speed, road.seed, options.stop_time, options.step
+    );
+    let rms: Vec<_> = traces.iter().map(|trace| (trace.suspension, trace.rms())).collect();
+    let of = |wanted| rms.iter().find(|(suspension, _)| *suspension == wanted).map(|(_, rms)| rms);
+    let comparison = of(Suspension::Air).zip(of(Suspension::Leaf));
+    text += &format!("{:<18}", "output");
+    for (suspension, _) in &rms {
+        text += &format!(" {:>13}", format!("RMS {}", suspension.name()));
+    }
+    if comparison.is_some() {
+        text += &format!(" {:>9} {:>9}", "E rms %", "E ms %");
+    }
+    text += "\n";
+    for (i, name) in OUTPUTS.iter().enumerate() {
+        text += &format!("{name:<18}");
+        for (_, values) in &rms {
+            text += &format!(" {:>13.6}", values[i]);
+        }
+        if let Some((air, leaf)) = comparison {
+            let ratio = air[i] / leaf[i];
+            text += &format!(" {:>9.2} {:>9.2}", 100.0 * (1.0 - ratio), 100.0 * (1.0 - ratio * ratio));
+        }
+        text += "\n";
+    }
+    text
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn args(text: &str) -> Vec<String> {
+        text.split_whitespace().map(str::to_owned).collect()
+    }
+
+    #[test]
+    fn defaults_are_the_papers_case() {
+        let options = parse(&[]).unwrap().unwrap();
+        assert_eq!(options.stop_time, 60.0);
+        assert_eq!(options.road.speed, 20.0);
+        assert_eq!(options.road.class.to_string(), "B");
+        assert_eq!(options.suspensions, [Suspension::Air, Suspension::Leaf]);
+        assert_eq!(options.steps().unwrap(), 24000);
+    }
+
+    #[test]
+    fn options_take_separate_or_inline_values() {
+        let options =
+            parse(&args("--stop-time 10 --speed=15 --road-class C --seed 3 --suspension leaf --rf 2e6 --out /tmp/x"))
+                .unwrap()
+                .unwrap();
+        assert_eq!(options.stop_time, 10.0);
+        assert_eq!(options.road.speed, 15.0);
+        assert_eq!(options.road.class.to_string(), "C");
+        assert_eq!(options.road.seed, 3);
+        assert_eq!(options.suspensions, [Suspension::Leaf]);
+        assert_eq!(options.rf, Some(2e6));
+        assert_eq!(options.out, Path::new("/tmp/x"));
+    }
+
+    #[test]
+    fn bad_options_are_refused() {
+        assert!(parse(&args("--help")).unwrap().is_none());
+        for bad in ["--speed", "--speed fast", "--bogus 1", "--suspension coil", "--step 0", "--stop-time 0.5"] {
+            assert!(parse(&args(bad)).is_err(), "{bad} accepted");
+        }
+        let options = parse(&args("--stop-time 10.001")).unwrap().unwrap();
+        assert!(options.steps().is_err());
+    }
+
+    #[test]
+    fn csv_numbers_read_back_exactly() {
+        for x in [0.0, 0.0025, -1.5, 4.787836793695988e-16, 123456789.0, -3e-5, 1e300] {
+            assert_eq!(csv_number(x).parse::<f64>().unwrap().to_bits(), x.to_bits(), "{x}");
+        }
+        assert_eq!(csv_number(0.0025), "0.0025");
+        assert_eq!(csv_number(4.5e-16), "4.5e-16");
+    }
+}

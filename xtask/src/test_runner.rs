@@ -1,0 +1,65 @@
+//! `cargo xtask test`: every check the project has, in order, stopping at the first failure:
+//! the cargo tests, packing the FMU, then the Python harness in fmu-tests/ against that FMU.
+
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use crate::{command, package, paths, Result};
+
+/// pytest's exit code when it collected no test.
+const PYTEST_NO_TESTS: i32 = 5;
+
+pub fn run() -> Result<()> {
+    stage("cargo test --workspace", || command::run(command::cargo().args(["test", "--workspace"])))?;
+    let fmu = stage("pack the FMU", package::build)?;
+    let python = stage("Python environment", python_environment)?;
+    stage("pytest fmu-tests", || pytest(&python, &fmu))?;
+    println!("xtask test: all stages passed");
+    Ok(())
+}
+
+fn stage<T>(name: &str, task: impl FnOnce() -> Result<T>) -> Result<T> {
+    eprintln!("xtask test: {name}");
+    task().map_err(|error| format!("stage `{name}` failed: {error}").into())
+}
+
+/// A venv in target/venv with fmu-tests/requirements.txt installed; pip runs only when the
+/// requirements differ from the ones last installed (kept in a stamp file).
+fn python_environment() -> Result<PathBuf> {
+    let requirements_path = paths::workspace_root().join("fmu-tests").join("requirements.txt");
+    let requirements = fs::read(&requirements_path).map_err(|error| {
+        format!("cannot read {}: {error}; the Python harness must list its packages there", requirements_path.display())
+    })?;
+    let venv = paths::target_dir().join("venv");
+    let python = venv.join("bin").join("python");
+    if !python.exists() {
+        command::run(Command::new("python3").args(["-m", "venv"]).arg(&venv))?;
+    }
+    let stamp = venv.join(".requirements-stamp");
+    if fs::read(&stamp).ok().as_ref() == Some(&requirements) {
+        eprintln!("xtask test: {} unchanged since the last install", requirements_path.display());
+    } else {
+        command::run(
+            Command::new(venv.join("bin").join("pip"))
+                .args(["install", "--disable-pip-version-check", "-r"])
+                .arg(&requirements_path),
+        )?;
+        fs::write(&stamp, &requirements)?;
+    }
+    Ok(python)
+}
+
+fn pytest(python: &Path, fmu: &Path) -> Result<()> {
+    let status = Command::new(python)
+        .args(["-m", "pytest", "fmu-tests", "-q"])
+        .current_dir(paths::workspace_root())
+        .env("VEHICLECARGO_FMU", fmu)
+        .status()
+        .map_err(|error| format!("cannot start {}: {error}", python.display()))?;
+    match status.code() {
+        Some(0) => Ok(()),
+        Some(PYTEST_NO_TESTS) => Err("pytest collected no tests in fmu-tests/".into()),
+        _ => Err(format!("pytest failed ({status})").into()),
+    }
+}

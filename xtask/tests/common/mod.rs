@@ -1,0 +1,30 @@
+//! Shared by the integration tests: the FMU's debug cdylib, built once per test binary.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::sync::OnceLock;
+
+/// Builds `libvehicle_cargo.so` into the profile directory this test binary runs from
+/// (`<target>/<profile>/deps/<test>`), so it matches the sources of the linked rlib.
+pub fn cdylib() -> &'static Path {
+    static LIBRARY: OnceLock<PathBuf> = OnceLock::new();
+    LIBRARY.get_or_init(|| {
+        let executable = std::env::current_exe().expect("the test knows its executable");
+        let profile_dir = executable.parent().and_then(Path::parent).expect("<target>/<profile>/deps");
+        let target_dir = profile_dir.parent().expect("<target>/<profile>");
+        let profile = match profile_dir.file_name().and_then(|name| name.to_str()) {
+            Some("debug") => "dev",
+            Some(name) => name,
+            None => panic!("unexpected test location {}", executable.display()),
+        };
+        let status = Command::new(env!("CARGO"))
+            .args(["build", "--quiet", "-p", "vehicle-cargo", "--lib", "--profile", profile])
+            .arg("--target-dir")
+            .arg(target_dir)
+            .current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
+            .status()
+            .expect("cargo starts");
+        assert!(status.success(), "building the vehicle-cargo cdylib failed: {status}");
+        profile_dir.join("libvehicle_cargo.so")
+    })
+}
