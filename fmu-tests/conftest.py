@@ -1,0 +1,111 @@
+"""Fixtures shared by the FMU tests: where the FMU is, and a step-by-step runner for it.
+
+The runner drives fmpy's FMU2Slave by hand (not simulate_fmu) so that a test knows exactly which
+input value is held over which step, and can read locals as well as outputs.
+"""
+import os
+import pathlib
+import shutil
+import tempfile
+
+import fmpy
+import numpy as np
+import pytest
+from fmpy.fmi2 import FMU2Slave
+
+import reference_model as rm
+
+DEFAULT_FMU = pathlib.Path(__file__).resolve().parent.parent / "target" / "fmu" / "VehicleCargo.fmu"
+INPUTS = ("q1", "q2", "q3", "q4")
+RECORDED = rm.OUTPUT_NAMES + rm.PRESSURE_NAMES + rm.H_NAMES + rm.DOF_NAMES + rm.VEL_NAMES
+
+
+@pytest.fixture(scope="session")
+def fmu_path():
+    path = pathlib.Path(os.environ.get("VEHICLECARGO_FMU", DEFAULT_FMU)).resolve()
+    if not path.is_file():
+        pytest.fail(f"FMU not found at {path}: build it with `cargo xtask fmu` "
+                    "or point VEHICLECARGO_FMU at it", pytrace=False)
+    return str(path)
+
+
+@pytest.fixture(scope="session")
+def model_description(fmu_path):
+    return fmpy.read_model_description(fmu_path)
+
+
+@pytest.fixture(scope="session")
+def unzipdir(fmu_path):
+    """The FMU extracted once per session (fmpy would extract it again for every run)."""
+    d = tempfile.mkdtemp(prefix="vehiclecargo-")
+    fmpy.extract(fmu_path, d)
+    yield d
+    shutil.rmtree(d, ignore_errors=True)
+
+
+@pytest.fixture(scope="session")
+def new_slave(model_description, unzipdir):
+    """Factory of fresh FMU2Slave objects (each loads the library; freeInstance unloads it)."""
+    def make(name="harness"):
+        return FMU2Slave(guid=model_description.guid, unzipDirectory=unzipdir,
+                         modelIdentifier=model_description.coSimulation.modelIdentifier,
+                         instanceName=name)
+    return make
+
+
+@pytest.fixture(scope="session")
+def variables(model_description):
+    return {v.name: v for v in model_description.modelVariables}
+
+
+def set_by_name(slave, variables, values):
+    """Set values by variable name; enumeration values may be given by item name ('leaf')."""
+    for name, value in values.items():
+        v = variables[name]
+        if v.type == "Enumeration":
+            if isinstance(value, str):
+                value = next(int(i.value) for i in v.declaredType.items if i.name == value)
+            slave.setInteger([v.valueReference], [int(value)])
+        elif v.type in ("Integer", "Boolean", "String"):
+            raise TypeError(f"{name}: type {v.type} not used by this harness")
+        else:
+            slave.setReal([v.valueReference], [float(value)])
+
+
+@pytest.fixture(scope="session")
+def run_fmu(new_slave, variables):
+    """run(start, u, h, changes=None, read=RECORDED) -> dict name -> array over t_0..t_N, plus 't'.
+
+    start: start values by name (parameters in the reference's naming, e.g. rearSuspension='leaf');
+    u: (N, 4) road inputs, u[k] set at t_k and held over step k (u[0] also before
+    exitInitializationMode, so the run starts at equilibrium for it); h: step size or N sizes;
+    changes: {k: {name: value}} tunable changes applied before step k.
+    """
+    def run(start, u, h, changes=None, read=RECORDED):
+        u = np.asarray(u, float)
+        hs = np.broadcast_to(np.asarray(h, float), (len(u),))
+        times = np.concatenate([[0.0], np.cumsum(hs)])
+        refs = [variables[n].valueReference for n in read]
+        in_refs = [variables[n].valueReference for n in INPUTS]
+        slave = new_slave()
+        slave.instantiate()
+        try:
+            set_by_name(slave, variables, start)
+            slave.setupExperiment(startTime=0.0)
+            slave.enterInitializationMode()
+            slave.setReal(in_refs, list(u[0]))
+            slave.exitInitializationMode()
+            rows = [slave.getReal(refs)]
+            for k in range(len(u)):
+                set_by_name(slave, variables, (changes or {}).get(k, {}))
+                slave.setReal(in_refs, list(u[k]))
+                slave.doStep(currentCommunicationPoint=times[k], communicationStepSize=hs[k])
+                rows.append(slave.getReal(refs))
+            slave.terminate()
+        finally:
+            slave.freeInstance()
+        data = np.array(rows)
+        out = {n: data[:, i] for i, n in enumerate(read)}
+        out["t"] = times
+        return out
+    return run

@@ -1,0 +1,99 @@
+"""The package and its modelDescription.xml against INTERFACE.md (static: the binary is not run)."""
+import xml.etree.ElementTree as ET
+import zipfile
+
+import pytest
+from fmpy.validation import validate_fmu
+
+import reference_model as rm
+
+OUTPUT_UNITS = dict(zip(rm.OUTPUT_NAMES, ["m/s2", "rad/s2", "rad/s2"] * 3 + ["m/s2"]))
+PARAMETER_UNITS = {
+    "RF": "Pa.s/kg", "P10": "Pa", "Kc": "N/m3", "Cc": "N.s/m3", "Mc": "kg",
+    "cargo_length": "m", "cargo_width": "m", "cargo_height": "m", "L9": "m",
+    **{n: "kg" for n in ("Mb", "Ms", "Mfl", "Mfr", "Mrl", "Mrr")},
+    "Ib_pitch": "kg.m2", "Ib_roll": "kg.m2", "Ks": "N/m", "Cs": "N.s/m",
+    **{"K" + c: "N/m" for c in rm.CORNERS}, **{"C" + c: "N.s/m" for c in rm.CORNERS},
+    **{"Kt" + c: "N/m" for c in rm.CORNERS}, **{"Ct" + c: "N.s/m" for c in rm.CORNERS},
+    **{f"L{i}": "m" for i in range(1, 7)},
+    "A0": "m2", "gamma": None, "nu": "m2", "alpha": "m", "V10": "m3", "V20": "m3",
+    "R": "J/(kg.K)", "T0": "K", "PA": "Pa", "rk4_step": "s",
+}
+ENUMERATIONS = {"rearSuspension": ("SuspensionType", {"air": 1, "leaf": 2}),
+                "integrator": ("Integrator", {"exact": 1, "rk4": 2})}
+CALCULATED = {"P10_static": "Pa", "Ic_pitch": "kg.m2", "Ic_roll": "kg.m2"}
+LOCAL_UNITS = {**{n: "Pa" for n in rm.PRESSURE_NAMES}, **{n: "m" for n in rm.H_NAMES},
+               **{n: ("rad" if n.endswith(("pitch", "roll")) else "m") for n in rm.DOF_NAMES},
+               **{n: ("rad/s" if "pitch" in n or "roll" in n else "m/s") for n in rm.VEL_NAMES}}
+CAPABILITIES = dict(
+    canHandleVariableCommunicationStepSize=True, canInterpolateInputs=True,
+    maxOutputDerivativeOrder=1, canGetAndSetFMUstate=True, canSerializeFMUstate=True,
+    providesDirectionalDerivative=True, canBeInstantiatedOnlyOncePerProcess=False,
+    canNotUseMemoryManagementFunctions=True, canRunAsynchronuously=False, needsExecutionTool=False)
+
+
+def test_validate_fmu_finds_no_problems(fmu_path):
+    assert validate_fmu(fmu_path) == []
+
+
+def test_archive_layout(fmu_path, model_description):
+    names = set(zipfile.ZipFile(fmu_path).namelist())
+    assert {"modelDescription.xml", "binaries/linux64/VehicleCargo.so",
+            "documentation/index.html"} <= names
+    assert model_description.fmiVersion == "2.0"
+    assert model_description.coSimulation.modelIdentifier == "VehicleCargo"
+    assert model_description.modelExchange is None
+    assert model_description.guid and "@" not in model_description.guid
+
+
+def test_capabilities(model_description):
+    cs = model_description.coSimulation
+    for flag, value in CAPABILITIES.items():
+        assert getattr(cs, flag) == value, flag
+
+
+def test_default_experiment(model_description):
+    de = model_description.defaultExperiment
+    assert (float(de.startTime), float(de.stopTime), float(de.stepSize)) == (0.0, 10.0, 0.0025)
+
+
+def check(v, causality, variability, unit):
+    assert (v.causality, v.variability) == (causality, variability), v.name
+    assert v.unit == unit, v.name
+    assert v.description, v.name
+
+
+def test_inputs_and_outputs(variables):
+    for name in ("q1", "q2", "q3", "q4"):
+        check(variables[name], "input", "continuous", "m")
+        assert float(variables[name].start) == 0.0
+    for name, unit in OUTPUT_UNITS.items():
+        check(variables[name], "output", "continuous", unit)
+
+
+def test_parameters_and_their_defaults(variables):
+    """Every parameter of INTERFACE.md, with the paper's default that the reference also uses."""
+    for name, unit in PARAMETER_UNITS.items():
+        check(variables[name], "parameter", "tunable" if name == "RF" else "fixed", unit)
+        assert float(variables[name].start) == pytest.approx(rm.DEFAULTS[name], rel=1e-12), name
+    for name, (type_name, items) in ENUMERATIONS.items():
+        v = variables[name]
+        check(v, "parameter", "fixed", None)
+        assert v.type == "Enumeration" and v.declaredType.name == type_name
+        assert {i.name: int(i.value) for i in v.declaredType.items} == items
+        assert int(v.start) == items[rm.DEFAULTS[name]]
+    for name, unit in CALCULATED.items():
+        check(variables[name], "calculatedParameter", "fixed", unit)
+
+
+def test_locals(variables):
+    for name, unit in LOCAL_UNITS.items():
+        check(variables[name], "local", "continuous", unit)
+
+
+def test_outputs_declare_no_dependencies(fmu_path):
+    """INTERFACE.md: no output depends directly on an input, declared as dependencies=""."""
+    root = ET.fromstring(zipfile.ZipFile(fmu_path).read("modelDescription.xml"))
+    unknowns = root.findall("./ModelStructure/Outputs/Unknown")
+    assert len(unknowns) == len(rm.OUTPUT_NAMES)
+    assert all(u.get("dependencies") == "" for u in unknowns)
