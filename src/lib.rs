@@ -1,13 +1,13 @@
 //! VehicleCargo: an FMI 2.0 Co-Simulation FMU of a truck carrying two stacked cargo layers.
 //!
 //! - [`model`]: the physics (MODEL.md), with no notion of FMI;
-//! - [`fmi`]: a generic FMI 2.0 Co-Simulation layer, with no notion of trucks;
+//! - [`fmi`]: the generic FMI 2.0 Co-Simulation layer (the `fmi2` crate), with no notion of trucks;
 //! - [`vehicle_cargo`]: the glue between them, and the exported C API;
 //! - [`package`]: what `cargo xtask fmu` packs next to the binary.
 
-pub mod fmi;
+pub use fmi2 as fmi;
 pub mod model;
 pub mod package;
 pub mod vehicle_cargo;
 
-crate::export_fmi2!(vehicle_cargo::VehicleCargo);
+fmi2::export_fmi2!(vehicle_cargo::VehicleCargo);

@@ -410,9 +410,9 @@ macro_rules! export_fmi2 {
             #![allow(non_snake_case, clippy::missing_safety_doc)]
             use super::*;
             use std::ffi::{c_char, c_int};
-            use $crate::fmi::ffi;
-            use $crate::fmi::types::*;
-            use $crate::fmi::ValueType;
+            use $crate::ffi;
+            use $crate::types::*;
+            use $crate::ValueType;
             type M = $model;
 
             #[no_mangle]

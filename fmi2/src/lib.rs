@@ -1,7 +1,11 @@
-//! A generic FMI 2.0 Co-Simulation layer: the state machine, logging, value-reference checks
-//! and the C API. It knows a model only through the [`Model`] trait and its variable table.
+//! A generic FMI 2.0 Co-Simulation layer: the state machine, logging, value-reference checks,
+//! FMU-state serialization and the C API. It knows a model only through the [`Model`] trait
+//! and its variable table, which [`codegen`] (feature `codegen`, for build scripts) generates
+//! from the model's modelDescription source.
 
 pub mod bytes;
+#[cfg(feature = "codegen")]
+pub mod codegen;
 pub mod ffi;
 pub mod instance;
 pub mod logger;
