@@ -6,7 +6,6 @@ pub mod host;
 pub mod model;
 pub mod package;
 pub mod paths;
-pub mod road;
 pub mod simulate;
 pub mod test_runner;
 

@@ -10,7 +10,7 @@ use vehicle_cargo::package::MODEL_IDENTIFIER;
 
 use crate::host::{Instance, Library, Status};
 use crate::model::{vr, Suspension, INPUTS, OUTPUTS};
-use crate::road::{Road, RoadSpec};
+use road::{Profile, Road, RoadClass};
 use crate::{package, paths, Result};
 
 const USAGE: &str = "\
@@ -31,6 +31,14 @@ options:
 
 /// RMS values skip the first second: a safety margin for the start of the road.
 const RMS_FROM: f64 = 1.0;
+
+/// What a road is made of: its class, the vehicle speed (m/s) and the random seed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RoadSpec {
+    pub class: RoadClass,
+    pub speed: f64,
+    pub seed: u64,
+}
 
 #[derive(Debug)]
 struct Options {
@@ -202,9 +210,11 @@ fn simulate(library: &Library, guid: &str, suspension: Suspension, options: &Opt
     let mut axle_distances = [0.0; 2];
     let status = fmu.get_real(&[vr("L1"), vr("L2")], &mut axle_distances);
     check(&fmu, status, "fmi2GetReal(L1, L2)")?;
-    let road = Road::generate(&options.road, axle_distances.iter().sum(), options.step, options.stop_time);
+    // The road is a function of distance: the front axle is at speed·t.
+    let spec = options.road;
+    let mut road = Road::new(Profile::new(spec.class, spec.seed, 0.0), Vec::new(), axle_distances.iter().sum());
     let (inputs, outputs) = (INPUTS.map(vr), OUTPUTS.map(vr));
-    let status = fmu.set_real(&inputs, &road.at(0.0));
+    let status = fmu.set_real(&inputs, &road.wheels(0.0));
     check(&fmu, status, "fmi2SetReal(q1..q4)")?;
     let status = fmu.exit_initialization_mode();
     check(&fmu, status, "fmi2ExitInitializationMode")?;
@@ -214,7 +224,7 @@ fn simulate(library: &Library, guid: &str, suspension: Suspension, options: &Opt
     let mut y = [0.0; OUTPUTS.len()];
     for k in 0..=steps {
         let t = k as f64 * options.step;
-        let q = road.at(t);
+        let q = road.wheels(spec.speed * t);
         let started = Instant::now();
         let status = fmu.set_real(&inputs, &q);
         check(&fmu, status, "fmi2SetReal(q1..q4)")?;

@@ -1,0 +1,79 @@
+//! Transient road events on top of the random profile (the paper's roads were stationary
+//! Gaussian only; real roads have impacts).
+
+use crate::detmath;
+use std::f64::consts::TAU;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum EventKind {
+    /// A raised cosine of `height` over `length`.
+    Bump,
+    /// A sunk cosine of depth `height` over `length`.
+    Pothole,
+    /// A lasting change of level by `height` (negative: a step down).
+    Step,
+}
+
+/// Which wheel track an event lies on.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Track {
+    Left,
+    Right,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Event {
+    pub kind: EventKind,
+    /// Where it starts, m along the road.
+    pub position: f64,
+    /// Along the road, m (not used by a step).
+    pub length: f64,
+    /// Height of a bump or step, depth of a pothole, m.
+    pub height: f64,
+    pub left: bool,
+    pub right: bool,
+}
+
+impl Event {
+    /// The elevation the event adds at distance `x` on `track`.
+    pub fn elevation(&self, x: f64, track: Track) -> f64 {
+        let on_track = match track {
+            Track::Left => self.left,
+            Track::Right => self.right,
+        };
+        let s = x - self.position;
+        if !on_track || s < 0.0 {
+            return 0.0;
+        }
+        let raised_cosine = || if s <= self.length { 0.5 * (1.0 - detmath::cos(TAU * s / self.length)) } else { 0.0 };
+        match self.kind {
+            EventKind::Bump => self.height * raised_cosine(),
+            EventKind::Pothole => -self.height * raised_cosine(),
+            EventKind::Step => self.height,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn event(kind: EventKind) -> Event {
+        Event { kind, position: 10.0, length: 2.0, height: 0.05, left: true, right: false }
+    }
+
+    #[test]
+    fn shapes() {
+        let bump = event(EventKind::Bump);
+        assert_eq!(bump.elevation(9.99, Track::Left), 0.0);
+        assert!((bump.elevation(11.0, Track::Left) - 0.05).abs() < 1e-15);
+        assert!((bump.elevation(10.5, Track::Left) - 0.025).abs() < 1e-15);
+        assert!(bump.elevation(12.0, Track::Left).abs() < 1e-15);
+        assert_eq!(bump.elevation(12.5, Track::Left), 0.0);
+        assert_eq!(bump.elevation(11.0, Track::Right), 0.0);
+        assert!((event(EventKind::Pothole).elevation(11.0, Track::Left) + 0.05).abs() < 1e-15);
+        let step = event(EventKind::Step);
+        assert_eq!((step.elevation(9.0, Track::Left), step.elevation(10.0, Track::Left)), (0.0, 0.05));
+        assert_eq!(step.elevation(1e4, Track::Left), 0.05);
+    }
+}
