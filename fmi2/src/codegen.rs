@@ -280,32 +280,100 @@ fn variables_html(vars: &[ScalarVariable]) -> String {
     s
 }
 
-/// Generates `variables.rs`, `modelDescription.xml` and `index.html` in OUT_DIR.
-pub fn generate(sources: &Sources) {
-    println!("cargo:rerun-if-changed={}", sources.model_description);
-    println!("cargo:rerun-if-changed={}", sources.documentation);
+/// Everything generated from one modelDescription source.
+pub struct Generated {
+    pub guid: String,
+    /// The Rust variable table, value references, GUID and parameter slots.
+    pub rust: String,
+    /// The modelDescription.xml an FMU carries.
+    pub model_description: String,
+    /// documentation/index.html.
+    pub documentation: String,
+}
+
+/// Renders the sources (paths relative to the current directory) for an FMU of `version`.
+/// The packer calls this too, so the packed XML is the one the binary was built from.
+pub fn render(sources: &Sources, version: &str) -> Generated {
     let xml = fs::read_to_string(sources.model_description).expect("read modelDescription source");
     let description = parse(&xml);
     let (vars, enums) = (&description.vars, &description.enums);
     check(vars);
     let guid = guid(&description);
-    let version = env::var("CARGO_PKG_VERSION").unwrap();
-    let out = env::var("OUT_DIR").unwrap();
-    let out = Path::new(&out);
-
-    fs::write(out.join("variables.rs"), generate_rust(vars, enums, &guid)).unwrap();
-
     let closing = "</fmiModelDescription>";
-    let final_xml = xml
-        .replace("@GUID@", &guid)
-        .replace("@VERSION@", &version)
-        .replace(closing, &(model_structure(vars) + closing));
-    fs::write(out.join("modelDescription.xml"), final_xml).unwrap();
-
-    let doc = fs::read_to_string(sources.documentation)
+    let model_description =
+        xml.replace("@GUID@", &guid).replace("@VERSION@", version).replace(closing, &(model_structure(vars) + closing));
+    let documentation = fs::read_to_string(sources.documentation)
         .expect("read documentation template")
         .replace("@GUID@", &guid)
-        .replace("@VERSION@", &version)
+        .replace("@VERSION@", version)
         .replace("@VARIABLES@", &variables_html(vars));
-    fs::write(out.join("index.html"), doc).unwrap();
+    Generated { rust: generate_rust(vars, enums, &guid), guid, model_description, documentation }
+}
+
+/// For build.rs: writes `variables.rs`, `modelDescription.xml` and `index.html` to OUT_DIR.
+pub fn generate(sources: &Sources) {
+    println!("cargo:rerun-if-changed={}", sources.model_description);
+    println!("cargo:rerun-if-changed={}", sources.documentation);
+    let generated = render(sources, &env::var("CARGO_PKG_VERSION").unwrap());
+    let out = env::var("OUT_DIR").unwrap();
+    let out = Path::new(&out);
+    fs::write(out.join("variables.rs"), generated.rust).unwrap();
+    fs::write(out.join("modelDescription.xml"), generated.model_description).unwrap();
+    fs::write(out.join("index.html"), generated.documentation).unwrap();
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const XML: &str = r#"<?xml version="1.0"?>
+<fmiModelDescription fmiVersion="2.0" modelName="T" guid="@GUID@" version="@VERSION@">
+  <CoSimulation modelIdentifier="T"/>
+  <TypeDefinitions><SimpleType name="E"><Enumeration><Item name="a" value="1"/><Item name="b" value="2"/></Enumeration></SimpleType></TypeDefinitions>
+  <ModelVariables>
+    <ScalarVariable name="u" valueReference="0" causality="input" description="an input"><Real start="0"/></ScalarVariable>
+    <ScalarVariable name="y" valueReference="1" causality="output" description="an output"><Real/></ScalarVariable>
+    <ScalarVariable name="k" valueReference="2" causality="parameter" variability="fixed" description="a gain"><Real start="2" min="0" max="5"/></ScalarVariable>
+    <ScalarVariable name="e" valueReference="3" causality="parameter" variability="fixed" description="a choice"><Enumeration declaredType="E" start="1"/></ScalarVariable>
+  </ModelVariables>
+</fmiModelDescription>"#;
+
+    fn render_xml(xml: &str) -> Generated {
+        let dir =
+            std::env::temp_dir().join(format!("fmi2-codegen-{}-{:x}", std::process::id(), fnv1a128(xml.as_bytes())));
+        fs::create_dir_all(&dir).unwrap();
+        let (md, doc) = (dir.join("md.xml"), dir.join("doc.html"));
+        fs::write(&md, xml).unwrap();
+        fs::write(&doc, "@GUID@ @VARIABLES@").unwrap();
+        let sources = Sources { model_description: md.to_str().unwrap(), documentation: doc.to_str().unwrap() };
+        let generated = render(&sources, "1.2.3");
+        fs::remove_dir_all(&dir).unwrap();
+        generated
+    }
+
+    #[test]
+    fn renders_the_table_structure_and_guid() {
+        let g = render_xml(XML);
+        assert!(g.model_description.contains(&format!("guid=\"{}\"", g.guid)));
+        assert!(g.model_description.contains("version=\"1.2.3\""));
+        assert!(g.model_description.contains("<Unknown index=\"2\" dependencies=\"\"/>"));
+        assert!(g.rust.contains("pub const K: u32 = 2;"));
+        assert!(g.rust.contains("vr::K => Some(&mut p.k),"));
+        assert!(g.rust.contains("value_type: ValueType::Enumeration, causality: Causality::Parameter, variability: Variability::Fixed, start: Some(1.0), min: Some(1.0), max: Some(2.0)"));
+        assert!(g.documentation.starts_with(&g.guid));
+    }
+
+    #[test]
+    fn the_guid_follows_the_interface_not_the_prose() {
+        let g = render_xml(XML).guid;
+        assert_eq!(render_xml(&XML.replace("a gain", "the gain")).guid, g);
+        assert_ne!(render_xml(&XML.replace("max=\"5\"", "max=\"6\"")).guid, g);
+        assert_ne!(render_xml(&XML.replace("name=\"k\"", "name=\"kk\"")).guid, g);
+    }
+
+    #[test]
+    #[should_panic(expected = "must have valueReference 1")]
+    fn value_references_must_be_dense() {
+        render_xml(&XML.replace("valueReference=\"1\"", "valueReference=\"7\""));
+    }
 }

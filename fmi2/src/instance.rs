@@ -387,10 +387,7 @@ impl<M: Model> Instance<M> {
                     return Err(format!("{} is not an output", v.name));
                 }
                 if order != 1 {
-                    return Err(format!(
-                        "derivative order {order} of {} is not supported (maxOutputDerivativeOrder = 1)",
-                        v.name
-                    ));
+                    return Err(format!("derivative order {order} of {} is not supported (only order 1)", v.name));
                 }
                 *value = i.model.output_derivative(vr)?;
             }

@@ -1,0 +1,9 @@
+//! Generates RoadProfile's variable table, GUID, final modelDescription.xml and documentation
+//! page from modelDescription/, the single source of truth of its interface.
+
+fn main() {
+    fmi2::codegen::generate(&fmi2::codegen::Sources {
+        model_description: "modelDescription/RoadProfile.xml",
+        documentation: "modelDescription/documentation.html",
+    });
+}

@@ -1,0 +1,149 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<!--
+  The single source of truth for RoadProfile's variable table. build.rs (fmi2::codegen) reads
+  this file, generates the Rust table of value references from it, derives the guid attribute
+  from the variables and appends the <ModelStructure>; the packed FMU carries the result.
+  Value references are dense and equal to each variable's position.
+-->
+<fmiModelDescription
+  fmiVersion="2.0"
+  modelName="RoadProfile"
+  guid="@GUID@"
+  description="ISO 8608 random road with speed bumps, potholes and steps, as the elevations under the four wheels of a vehicle (VehicleCargo's inputs q1-q4); the road is a function of distance"
+  version="@VERSION@"
+  generationTool="VehicleCargo workspace, fmi2::codegen"
+  variableNamingConvention="structured"
+  numberOfEventIndicators="0">
+
+  <CoSimulation
+    modelIdentifier="RoadProfile"
+    needsExecutionTool="false"
+    canHandleVariableCommunicationStepSize="true"
+    canInterpolateInputs="true"
+    maxOutputDerivativeOrder="0"
+    canRunAsynchronuously="false"
+    canBeInstantiatedOnlyOncePerProcess="false"
+    canNotUseMemoryManagementFunctions="true"
+    canGetAndSetFMUstate="true"
+    canSerializeFMUstate="true"
+    providesDirectionalDerivative="true"/>
+
+  <UnitDefinitions>
+    <Unit name="m"><BaseUnit m="1"/></Unit>
+    <Unit name="m/s"><BaseUnit m="1" s="-1"/></Unit>
+  </UnitDefinitions>
+
+  <LogCategories>
+    <Category name="logEvents" description="Life-cycle events: instantiation, initialization, reset, termination"/>
+    <Category name="logStatusWarning" description="Calls that returned fmi2Warning"/>
+    <Category name="logStatusError" description="Calls that returned fmi2Error, with the reason"/>
+    <Category name="logStatusFatal" description="Calls that returned fmi2Fatal"/>
+    <Category name="logAll" description="Everything above"/>
+  </LogCategories>
+
+  <DefaultExperiment startTime="0" stopTime="10" stepSize="0.0025"/>
+
+  <ModelVariables>
+  <ScalarVariable name="speed" valueReference="0" causality="input" variability="continuous"
+      description="Vehicle speed along the road (a driver or powertrain FMU may set it); held over a step, or linear with an input derivative">
+    <Real unit="m/s" min="0" max="100" start="20"/>
+  </ScalarVariable>
+  <ScalarVariable name="q1" valueReference="1" causality="output" variability="continuous" initial="calculated"
+      description="Road elevation under the front-left wheel (VehicleCargo&#x27;s input q1), z up">
+    <Real unit="m"/>
+  </ScalarVariable>
+  <ScalarVariable name="q2" valueReference="2" causality="output" variability="continuous" initial="calculated"
+      description="Road elevation under the front-right wheel (VehicleCargo&#x27;s input q2), z up">
+    <Real unit="m"/>
+  </ScalarVariable>
+  <ScalarVariable name="q3" valueReference="3" causality="output" variability="continuous" initial="calculated"
+      description="Road elevation under the rear-left wheel (VehicleCargo&#x27;s input q3), z up">
+    <Real unit="m"/>
+  </ScalarVariable>
+  <ScalarVariable name="q4" valueReference="4" causality="output" variability="continuous" initial="calculated"
+      description="Road elevation under the rear-right wheel (VehicleCargo&#x27;s input q4), z up">
+    <Real unit="m"/>
+  </ScalarVariable>
+  <ScalarVariable name="distance" valueReference="5" causality="output" variability="continuous" initial="calculated"
+      description="Distance travelled by the front axle since the start">
+    <Real unit="m"/>
+  </ScalarVariable>
+  <ScalarVariable name="road_class" valueReference="6" causality="parameter" variability="fixed"
+      description="ISO 8608 road class: 1 = A, 2 = B, ... 8 = H (each class has four times the displacement PSD of the one before)">
+    <Integer min="1" max="8" start="2"/>
+  </ScalarVariable>
+  <ScalarVariable name="seed" valueReference="7" causality="parameter" variability="fixed"
+      description="Seed of the random profile: the same seed gives the same road on every platform and for any communication step">
+    <Integer min="0" max="2147483647" start="1"/>
+  </ScalarVariable>
+  <ScalarVariable name="wheelbase" valueReference="8" causality="parameter" variability="fixed"
+      description="Distance from the front to the rear axle (VehicleCargo&#x27;s L1 + L2): the rear wheels run over the front wheels&#x27; tracks this far behind">
+    <Real unit="m" min="0.1" max="100" start="6.5"/>
+  </ScalarVariable>
+  <ScalarVariable name="lr_correlation" valueReference="9" causality="parameter" variability="fixed"
+      description="Coherence model: correlation coefficient of the left and right tracks (coherence lr_correlation^2 at every wavelength); 0 = independent tracks">
+    <Real min="0" max="1" start="0"/>
+  </ScalarVariable>
+  <ScalarVariable name="event1_kind" valueReference="10" causality="parameter" variability="fixed"
+      description="Transient event 1: 0 = none, 1 = speed bump (raised cosine), 2 = pothole (sunk cosine), 3 = step (lasting change of level)">
+    <Integer min="0" max="3" start="0"/>
+  </ScalarVariable>
+  <ScalarVariable name="event1_position" valueReference="11" causality="parameter" variability="fixed"
+      description="Where event 1 starts, along the road">
+    <Real unit="m" min="-100" max="1e7" start="100"/>
+  </ScalarVariable>
+  <ScalarVariable name="event1_length" valueReference="12" causality="parameter" variability="fixed"
+      description="Length of event 1 along the road (not used by a step)">
+    <Real unit="m" min="0.01" max="100" start="0.5"/>
+  </ScalarVariable>
+  <ScalarVariable name="event1_height" valueReference="13" causality="parameter" variability="fixed"
+      description="Height of a bump or step (negative: a step down), depth of a pothole, for event 1">
+    <Real unit="m" min="-1" max="1" start="0.05"/>
+  </ScalarVariable>
+  <ScalarVariable name="event1_tracks" valueReference="14" causality="parameter" variability="fixed"
+      description="Which wheel tracks event 1 lies on: 0 = both, 1 = left only, 2 = right only">
+    <Integer min="0" max="2" start="0"/>
+  </ScalarVariable>
+  <ScalarVariable name="event2_kind" valueReference="15" causality="parameter" variability="fixed"
+      description="Transient event 2: 0 = none, 1 = speed bump (raised cosine), 2 = pothole (sunk cosine), 3 = step (lasting change of level)">
+    <Integer min="0" max="3" start="0"/>
+  </ScalarVariable>
+  <ScalarVariable name="event2_position" valueReference="16" causality="parameter" variability="fixed"
+      description="Where event 2 starts, along the road">
+    <Real unit="m" min="-100" max="1e7" start="100"/>
+  </ScalarVariable>
+  <ScalarVariable name="event2_length" valueReference="17" causality="parameter" variability="fixed"
+      description="Length of event 2 along the road (not used by a step)">
+    <Real unit="m" min="0.01" max="100" start="0.5"/>
+  </ScalarVariable>
+  <ScalarVariable name="event2_height" valueReference="18" causality="parameter" variability="fixed"
+      description="Height of a bump or step (negative: a step down), depth of a pothole, for event 2">
+    <Real unit="m" min="-1" max="1" start="0.05"/>
+  </ScalarVariable>
+  <ScalarVariable name="event2_tracks" valueReference="19" causality="parameter" variability="fixed"
+      description="Which wheel tracks event 2 lies on: 0 = both, 1 = left only, 2 = right only">
+    <Integer min="0" max="2" start="0"/>
+  </ScalarVariable>
+  <ScalarVariable name="event3_kind" valueReference="20" causality="parameter" variability="fixed"
+      description="Transient event 3: 0 = none, 1 = speed bump (raised cosine), 2 = pothole (sunk cosine), 3 = step (lasting change of level)">
+    <Integer min="0" max="3" start="0"/>
+  </ScalarVariable>
+  <ScalarVariable name="event3_position" valueReference="21" causality="parameter" variability="fixed"
+      description="Where event 3 starts, along the road">
+    <Real unit="m" min="-100" max="1e7" start="100"/>
+  </ScalarVariable>
+  <ScalarVariable name="event3_length" valueReference="22" causality="parameter" variability="fixed"
+      description="Length of event 3 along the road (not used by a step)">
+    <Real unit="m" min="0.01" max="100" start="0.5"/>
+  </ScalarVariable>
+  <ScalarVariable name="event3_height" valueReference="23" causality="parameter" variability="fixed"
+      description="Height of a bump or step (negative: a step down), depth of a pothole, for event 3">
+    <Real unit="m" min="-1" max="1" start="0.05"/>
+  </ScalarVariable>
+  <ScalarVariable name="event3_tracks" valueReference="24" causality="parameter" variability="fixed"
+      description="Which wheel tracks event 3 lies on: 0 = both, 1 = left only, 2 = right only">
+    <Integer min="0" max="2" start="0"/>
+  </ScalarVariable>
+  </ModelVariables>
+
+</fmiModelDescription>
