@@ -8,6 +8,7 @@ pub mod package;
 pub mod paths;
 pub mod simulate;
 pub mod test_runner;
+pub mod win64;
 
 /// Tasks report failures as text for a person; no caller matches on error kinds.
 pub type Result<T> = std::result::Result<T, Box<dyn std::error::Error>>;

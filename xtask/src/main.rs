@@ -2,22 +2,26 @@
 
 use std::process::ExitCode;
 
-use xtask::{package, simulate, test_runner};
+use xtask::{package, simulate, test_runner, win64};
 
 const USAGE: &str = "\
 usage: cargo xtask <task>
 
 tasks:
-  fmu        build the release library and pack target/fmu/VehicleCargo.fmu
+  fmu        build the release library and pack target/fmu/VehicleCargo.fmu, with the win64
+             DLL when its cross toolchain is installed (`--require win64`: fail when it is not)
   simulate   drive the packed FMU over an ISO 8608 road (see `cargo xtask simulate --help`)
-  test       cargo tests, FMU packing, then the Python harness in fmu-tests/";
+  test       cargo tests, FMU packing, the win64 DLL under wine, then the Python harness in
+             fmu-tests/ (`--require win64`: fail instead of skipping the win64 test)
+  setup-win64  install the win64 cross toolchain and wine with apt-get (as root)";
 
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let result = match args.first().map(String::as_str) {
-        Some("fmu") => package::build().map(drop),
+        Some("fmu") => package::run(&args[1..]),
         Some("simulate") => simulate::run(&args[1..]),
-        Some("test") => test_runner::run(),
+        Some("test") => test_runner::run(&args[1..]),
+        Some("setup-win64") => win64::setup(),
         Some("help" | "--help" | "-h") => {
             println!("{USAGE}");
             Ok(())

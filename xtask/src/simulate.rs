@@ -10,8 +10,8 @@ use vehicle_cargo::package::MODEL_IDENTIFIER;
 
 use crate::host::{Instance, Library, Status};
 use crate::model::{vr, Suspension, INPUTS, OUTPUTS};
-use road::{Profile, Road, RoadClass};
 use crate::{package, paths, Result};
+use road::{Profile, Road, RoadClass};
 
 const USAGE: &str = "\
 usage: cargo xtask simulate [options]

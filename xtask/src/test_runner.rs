@@ -1,18 +1,23 @@
 //! `cargo xtask test`: every check the project has, in order, stopping at the first failure:
-//! the cargo tests, packing the FMU, then the Python harness in fmu-tests/ against that FMU.
+//! the cargo tests, packing the FMU, its win64 DLL under wine against its linux64 binary (when
+//! the cross toolchain and wine are installed), then the Python harness in fmu-tests/ against
+//! that FMU.
 
 use std::fs;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use crate::{command, package, paths, Result};
+use crate::{command, package, paths, win64, Result};
 
 /// pytest's exit code when it collected no test.
 const PYTEST_NO_TESTS: i32 = 5;
 
-pub fn run() -> Result<()> {
+/// `cargo xtask test [--require win64]`.
+pub fn run(args: &[String]) -> Result<()> {
+    let requirement = win64::Requirement::from_args(args)?;
     stage("cargo test --workspace", || command::run(command::cargo().args(["test", "--workspace"])))?;
-    let fmu = stage("pack the FMU", package::build)?;
+    let fmu = stage("pack the FMU", || package::build_with(requirement))?;
+    stage("win64 DLL under wine", || win64::wine_test(&fmu, requirement))?;
     let python = stage("Python environment", python_environment)?;
     stage("pytest fmu-tests", || pytest(&python, &fmu))?;
     println!("xtask test: all stages passed");
