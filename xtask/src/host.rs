@@ -82,6 +82,15 @@ pub enum FmuType {
     CoSimulation = 1,
 }
 
+/// fmi2StatusKind, the question of fmi2Get*Status.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StatusKind {
+    DoStepStatus = 0,
+    PendingStatus = 1,
+    LastSuccessfulTime = 2,
+    Terminated = 3,
+}
+
 /// Which callbacks fmi2Instantiate gets: tests also need the malformed variants.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Callbacks {
@@ -100,6 +109,7 @@ pub struct LogRecord {
 }
 
 type Component = *mut c_void;
+type FmuStatePointer = *mut c_void;
 type LogSink = Mutex<Vec<LogRecord>>;
 /// Declared without the variadic tail: the FMU never passes variadic arguments.
 type Logger = extern "C" fn(*mut c_void, *const c_char, c_int, *const c_char, *const c_char);
@@ -151,6 +161,29 @@ fmi_api! {
     set_integer = "fmi2SetInteger": fn(Component, *const u32, usize, *const c_int) -> c_int;
     do_step = "fmi2DoStep": fn(Component, f64, f64, c_int) -> c_int;
     cancel_step = "fmi2CancelStep": fn(Component) -> c_int;
+    get_fmu_state = "fmi2GetFMUstate": fn(Component, *mut FmuStatePointer) -> c_int;
+    set_fmu_state = "fmi2SetFMUstate": fn(Component, FmuStatePointer) -> c_int;
+    free_fmu_state = "fmi2FreeFMUstate": fn(Component, *mut FmuStatePointer) -> c_int;
+    serialized_fmu_state_size = "fmi2SerializedFMUstateSize": fn(Component, FmuStatePointer, *mut usize) -> c_int;
+    serialize_fmu_state = "fmi2SerializeFMUstate": fn(Component, FmuStatePointer, *mut c_char, usize) -> c_int;
+    deserialize_fmu_state = "fmi2DeSerializeFMUstate": fn(Component, *const c_char, usize,
+        *mut FmuStatePointer) -> c_int;
+    set_debug_logging = "fmi2SetDebugLogging": fn(Component, c_int, usize, *const *const c_char) -> c_int;
+    get_boolean = "fmi2GetBoolean": fn(Component, *const u32, usize, *mut c_int) -> c_int;
+    get_string = "fmi2GetString": fn(Component, *const u32, usize, *mut *const c_char) -> c_int;
+    set_boolean = "fmi2SetBoolean": fn(Component, *const u32, usize, *const c_int) -> c_int;
+    set_string = "fmi2SetString": fn(Component, *const u32, usize, *const *const c_char) -> c_int;
+    get_directional_derivative = "fmi2GetDirectionalDerivative": fn(Component, *const u32, usize, *const u32,
+        usize, *const f64, *mut f64) -> c_int;
+    set_real_input_derivatives = "fmi2SetRealInputDerivatives": fn(Component, *const u32, usize, *const c_int,
+        *const f64) -> c_int;
+    get_real_output_derivatives = "fmi2GetRealOutputDerivatives": fn(Component, *const u32, usize, *const c_int,
+        *mut f64) -> c_int;
+    get_status = "fmi2GetStatus": fn(Component, c_int, *mut c_int) -> c_int;
+    get_real_status = "fmi2GetRealStatus": fn(Component, c_int, *mut f64) -> c_int;
+    get_integer_status = "fmi2GetIntegerStatus": fn(Component, c_int, *mut c_int) -> c_int;
+    get_boolean_status = "fmi2GetBooleanStatus": fn(Component, c_int, *mut c_int) -> c_int;
+    get_string_status = "fmi2GetStringStatus": fn(Component, c_int, *mut *const c_char) -> c_int;
 }
 
 /// Safety: `handle` must be a live dlopen handle.
@@ -197,6 +230,11 @@ extern "C" fn record_log(
     };
     sink.lock().unwrap_or_else(PoisonError::into_inner).push(record);
 }
+
+/// An FMU state saved by fmi2GetFMUstate (or made by fmi2DeSerializeFMUstate). It belongs to
+/// the instance that made it: hand it back to that instance's `free_fmu_state`, or it leaks.
+#[derive(Debug)]
+pub struct FmuState(FmuStatePointer);
 
 /// A loaded FMU binary; dlclose when dropped (instances borrow it, so they go first).
 pub struct Library {
@@ -396,6 +434,75 @@ impl<'lib> Instance<'lib> {
         Status::from_raw(unsafe { (self.library.api.cancel_step)(self.component) })
     }
 
+    /// fmi2GetFMUstate into a new state; `Err` carries the status when the FMU refused.
+    pub fn get_fmu_state(&mut self) -> std::result::Result<FmuState, Status> {
+        let mut state: FmuStatePointer = std::ptr::null_mut();
+        // SAFETY: a live component; `state` is NULL, so the FMU allocates a new one.
+        let status = Status::from_raw(unsafe { (self.library.api.get_fmu_state)(self.component, &mut state) });
+        match status {
+            Status::Ok | Status::Warning if !state.is_null() => Ok(FmuState(state)),
+            _ => Err(status),
+        }
+    }
+
+    /// fmi2GetFMUstate into an existing state (the FMU overwrites it in place).
+    pub fn update_fmu_state(&mut self, state: &mut FmuState) -> Status {
+        // SAFETY: a live component and a state it made.
+        Status::from_raw(unsafe { (self.library.api.get_fmu_state)(self.component, &mut state.0) })
+    }
+
+    pub fn set_fmu_state(&mut self, state: &FmuState) -> Status {
+        // SAFETY: a live component and a state it made.
+        Status::from_raw(unsafe { (self.library.api.set_fmu_state)(self.component, state.0) })
+    }
+
+    /// fmi2FreeFMUstate; the state is gone afterwards whatever the status.
+    pub fn free_fmu_state(&mut self, mut state: FmuState) -> Status {
+        // SAFETY: a live component and a state it made, freed exactly once (it is moved in).
+        Status::from_raw(unsafe { (self.library.api.free_fmu_state)(self.component, &mut state.0) })
+    }
+
+    /// fmi2SerializedFMUstateSize.
+    pub fn serialized_fmu_state_size(&mut self, state: &FmuState) -> std::result::Result<usize, Status> {
+        let mut size = 0;
+        // SAFETY: a live component, a state it made and a valid out-pointer.
+        let status = Status::from_raw(unsafe {
+            (self.library.api.serialized_fmu_state_size)(self.component, state.0, &mut size)
+        });
+        if status == Status::Ok {
+            Ok(size)
+        } else {
+            Err(status)
+        }
+    }
+
+    /// fmi2SerializedFMUstateSize, then fmi2SerializeFMUstate into a buffer of that size.
+    pub fn serialize_fmu_state(&mut self, state: &FmuState) -> std::result::Result<Vec<u8>, Status> {
+        let mut bytes = vec![0u8; self.serialized_fmu_state_size(state)?];
+        // SAFETY: a live component, a state it made and a buffer of the size given.
+        let status = Status::from_raw(unsafe {
+            (self.library.api.serialize_fmu_state)(self.component, state.0, bytes.as_mut_ptr().cast(), bytes.len())
+        });
+        if status == Status::Ok {
+            Ok(bytes)
+        } else {
+            Err(status)
+        }
+    }
+
+    /// fmi2DeSerializeFMUstate into a new state.
+    pub fn deserialize_fmu_state(&mut self, bytes: &[u8]) -> std::result::Result<FmuState, Status> {
+        let mut state: FmuStatePointer = std::ptr::null_mut();
+        // SAFETY: a live component, a buffer of the length given and a NULL state to fill.
+        let status = Status::from_raw(unsafe {
+            (self.library.api.deserialize_fmu_state)(self.component, bytes.as_ptr().cast(), bytes.len(), &mut state)
+        });
+        match status {
+            Status::Ok | Status::Warning if !state.is_null() => Ok(FmuState(state)),
+            _ => Err(status),
+        }
+    }
+
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Status {
         assert_eq!(vrs.len(), values.len(), "one value per value reference");
         // SAFETY: both arrays hold vrs.len() elements.
@@ -426,6 +533,170 @@ impl<'lib> Instance<'lib> {
         Status::from_raw(unsafe {
             (self.library.api.get_integer)(self.component, vrs.as_ptr(), vrs.len(), values.as_mut_ptr())
         })
+    }
+    /// fmi2SetDebugLogging; no categories means every category.
+    pub fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Status {
+        let owned: Vec<CString> =
+            categories.iter().map(|name| CString::new(*name).expect("category names have no NUL")).collect();
+        let pointers: Vec<*const c_char> = owned.iter().map(|name| name.as_ptr()).collect();
+        // SAFETY: `pointers` holds pointers.len() C strings that live through the call.
+        Status::from_raw(unsafe {
+            (self.library.api.set_debug_logging)(self.component, c_int::from(on), pointers.len(), pointers.as_ptr())
+        })
+    }
+
+    /// fmi2DoStep with an explicit noSetFMUStatePriorToCurrentPoint.
+    pub fn do_step_with(&mut self, current_time: f64, step: f64, no_set_fmu_state_prior: bool) -> Status {
+        // SAFETY: a live component; plain values.
+        Status::from_raw(unsafe {
+            (self.library.api.do_step)(self.component, current_time, step, c_int::from(no_set_fmu_state_prior))
+        })
+    }
+
+    pub fn get_boolean(&self, vrs: &[u32], values: &mut [i32]) -> Status {
+        assert_eq!(vrs.len(), values.len(), "one value per value reference");
+        // SAFETY: both arrays hold vrs.len() elements.
+        Status::from_raw(unsafe {
+            (self.library.api.get_boolean)(self.component, vrs.as_ptr(), vrs.len(), values.as_mut_ptr())
+        })
+    }
+
+    pub fn set_boolean(&mut self, vrs: &[u32], values: &[i32]) -> Status {
+        assert_eq!(vrs.len(), values.len(), "one value per value reference");
+        // SAFETY: both arrays hold vrs.len() elements.
+        Status::from_raw(unsafe {
+            (self.library.api.set_boolean)(self.component, vrs.as_ptr(), vrs.len(), values.as_ptr())
+        })
+    }
+
+    /// fmi2GetString; a NULL string the FMU returns reads as `None`.
+    pub fn get_string(&self, vrs: &[u32], values: &mut [Option<String>]) -> Status {
+        assert_eq!(vrs.len(), values.len(), "one value per value reference");
+        let mut pointers: Vec<*const c_char> = vec![std::ptr::null(); vrs.len()];
+        // SAFETY: both arrays hold vrs.len() elements; the FMU fills in C strings or NULL that
+        // stay valid until its next call, and they are copied right away.
+        let status = Status::from_raw(unsafe {
+            (self.library.api.get_string)(self.component, vrs.as_ptr(), vrs.len(), pointers.as_mut_ptr())
+        });
+        for (value, pointer) in values.iter_mut().zip(pointers) {
+            // SAFETY: as above.
+            *value = (!pointer.is_null()).then(|| unsafe { text(pointer) });
+        }
+        status
+    }
+
+    pub fn set_string(&mut self, vrs: &[u32], values: &[&str]) -> Status {
+        assert_eq!(vrs.len(), values.len(), "one value per value reference");
+        let owned: Vec<CString> =
+            values.iter().map(|value| CString::new(*value).expect("FMI strings have no NUL")).collect();
+        let pointers: Vec<*const c_char> = owned.iter().map(|value| value.as_ptr()).collect();
+        // SAFETY: both arrays hold vrs.len() elements; the strings live through the call.
+        Status::from_raw(unsafe {
+            (self.library.api.set_string)(self.component, vrs.as_ptr(), vrs.len(), pointers.as_ptr())
+        })
+    }
+
+    /// fmi2SerializeFMUstate into `buffer` as it is: its length is passed as the size, right
+    /// or wrong, so tests can check that the FMU refuses a size other than its own.
+    pub fn serialize_fmu_state_into(&mut self, state: &FmuState, buffer: &mut [u8]) -> Status {
+        // SAFETY: a live component, a state it made and a buffer of the length passed.
+        Status::from_raw(unsafe {
+            (self.library.api.serialize_fmu_state)(self.component, state.0, buffer.as_mut_ptr().cast(), buffer.len())
+        })
+    }
+
+    /// fmi2GetDirectionalDerivative: dv_unknown = J·dv_known for J = ∂unknowns/∂knowns.
+    pub fn get_directional_derivative(
+        &mut self,
+        unknowns: &[u32],
+        knowns: &[u32],
+        dv_known: &[f64],
+        dv_unknown: &mut [f64],
+    ) -> Status {
+        assert_eq!(knowns.len(), dv_known.len(), "one seed per known");
+        assert_eq!(unknowns.len(), dv_unknown.len(), "one result per unknown");
+        // SAFETY: each array holds as many elements as the count passed with it.
+        Status::from_raw(unsafe {
+            (self.library.api.get_directional_derivative)(
+                self.component,
+                unknowns.as_ptr(),
+                unknowns.len(),
+                knowns.as_ptr(),
+                knowns.len(),
+                dv_known.as_ptr(),
+                dv_unknown.as_mut_ptr(),
+            )
+        })
+    }
+
+    pub fn set_real_input_derivatives(&mut self, vrs: &[u32], orders: &[i32], values: &[f64]) -> Status {
+        assert!(vrs.len() == orders.len() && vrs.len() == values.len(), "one order and value per reference");
+        // SAFETY: the three arrays hold vrs.len() elements.
+        Status::from_raw(unsafe {
+            (self.library.api.set_real_input_derivatives)(
+                self.component,
+                vrs.as_ptr(),
+                vrs.len(),
+                orders.as_ptr(),
+                values.as_ptr(),
+            )
+        })
+    }
+
+    pub fn get_real_output_derivatives(&mut self, vrs: &[u32], orders: &[i32], values: &mut [f64]) -> Status {
+        assert!(vrs.len() == orders.len() && vrs.len() == values.len(), "one order and value per reference");
+        // SAFETY: the three arrays hold vrs.len() elements.
+        Status::from_raw(unsafe {
+            (self.library.api.get_real_output_derivatives)(
+                self.component,
+                vrs.as_ptr(),
+                vrs.len(),
+                orders.as_ptr(),
+                values.as_mut_ptr(),
+            )
+        })
+    }
+
+    /// fmi2GetStatus: the call's status and the answer (`Invalid(-1)` if the FMU wrote none).
+    pub fn get_status(&mut self, kind: StatusKind) -> (Status, Status) {
+        let mut value: c_int = -1;
+        // SAFETY: a live component and a valid out-pointer.
+        let status = unsafe { (self.library.api.get_status)(self.component, kind as c_int, &mut value) };
+        (Status::from_raw(status), Status::from_raw(value))
+    }
+
+    /// fmi2GetRealStatus: the call's status and the answer (NaN if the FMU wrote none).
+    pub fn get_real_status(&mut self, kind: StatusKind) -> (Status, f64) {
+        let mut value = f64::NAN;
+        // SAFETY: a live component and a valid out-pointer.
+        let status = unsafe { (self.library.api.get_real_status)(self.component, kind as c_int, &mut value) };
+        (Status::from_raw(status), value)
+    }
+
+    /// fmi2GetIntegerStatus: the call's status and the answer.
+    pub fn get_integer_status(&mut self, kind: StatusKind) -> (Status, i32) {
+        let mut value: c_int = 0;
+        // SAFETY: a live component and a valid out-pointer.
+        let status = unsafe { (self.library.api.get_integer_status)(self.component, kind as c_int, &mut value) };
+        (Status::from_raw(status), value)
+    }
+
+    /// fmi2GetBooleanStatus: the call's status and the answer.
+    pub fn get_boolean_status(&mut self, kind: StatusKind) -> (Status, bool) {
+        let mut value: c_int = 0;
+        // SAFETY: a live component and a valid out-pointer.
+        let status = unsafe { (self.library.api.get_boolean_status)(self.component, kind as c_int, &mut value) };
+        (Status::from_raw(status), value != 0)
+    }
+
+    /// fmi2GetStringStatus: the call's status and the answer (`None` if it stayed NULL).
+    pub fn get_string_status(&mut self, kind: StatusKind) -> (Status, Option<String>) {
+        let mut value: *const c_char = std::ptr::null();
+        // SAFETY: a live component and a valid out-pointer; a string the FMU returns is copied
+        // before the next call.
+        let status = unsafe { (self.library.api.get_string_status)(self.component, kind as c_int, &mut value) };
+        // SAFETY: NULL or a C string from the FMU.
+        (Status::from_raw(status), (!value.is_null()).then(|| unsafe { text(value) }))
     }
 }
 

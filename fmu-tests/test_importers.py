@@ -1,0 +1,120 @@
+"""The FMU in importers other than fmpy: fmu-manipulation-toolbox's checker, and libcosim (the
+Open Simulation Platform's C++ master, with its own FMI Library) running two instances at once.
+"""
+import ctypes
+import os
+import pathlib
+import subprocess
+import sysconfig
+
+import numpy as np
+import pytest
+
+import reference_model as rm
+import signals
+from conftest import INPUTS
+
+H = 0.0025
+STEP_NS = 2_500_000            # libcosim counts time in integer nanoseconds
+OUTPUTS = rm.OUTPUT_NAMES
+
+
+def test_fmutool_check_reports_no_error(fmu_path, tmp_path):
+    fmutool = pathlib.Path(sysconfig.get_path("scripts")) / "fmutool"
+    assert fmutool.is_file(), f"{fmutool} missing: fmu-tests/requirements.txt installs fmu-manipulation-toolbox"
+    done = subprocess.run([str(fmutool), "-input", fmu_path, "-check"], capture_output=True, text=True,
+                          cwd=tmp_path, timeout=300)
+    output = done.stdout + done.stderr
+    print(output)
+    assert done.returncode == 0, f"fmutool exited {done.returncode} (7: errors found):\n{output}"
+    assert "ERROR" not in output, output
+    # Both check passes ran (an empty output would pass the lines above).
+    assert "compliant with FMI-2.0" in output, output
+    assert "No semantic error" in output, output
+
+
+def libtbb_loads():
+    try:
+        ctypes.CDLL("libtbb.so.12")
+        return True
+    except OSError:
+        return False
+
+
+@pytest.fixture(scope="module")
+def libcosim():
+    """libcosimpy's classes, after making sure the Debian package libtbb12 it links is there."""
+    if not libtbb_loads():
+        if os.geteuid() != 0:
+            pytest.fail("libcosimpy needs the shared library libtbb.so.12 (Debian package libtbb12), which "
+                        "is missing; install it as root: apt-get install -y libtbb12", pytrace=False)
+        env = {**os.environ, "DEBIAN_FRONTEND": "noninteractive"}
+        install = ["apt-get", "install", "-y", "--no-install-recommends", "libtbb12"]
+        done = subprocess.run(install, capture_output=True, text=True, env=env, timeout=600)
+        if done.returncode != 0:                  # an old or missing package list: update, retry
+            subprocess.run(["apt-get", "update"], capture_output=True, text=True, env=env, timeout=600)
+            done = subprocess.run(install, capture_output=True, text=True, env=env, timeout=600)
+        assert done.returncode == 0 and libtbb_loads(), f"installing libtbb12 failed:\n{done.stdout}{done.stderr}"
+    from libcosimpy.CosimExecution import CosimExecution
+    from libcosimpy.CosimManipulator import CosimManipulator
+    from libcosimpy.CosimObserver import CosimObserver
+    from libcosimpy.CosimSlave import CosimLocalSlave
+    return CosimExecution, CosimLocalSlave, CosimObserver, CosimManipulator
+
+
+N = 200
+CASES = {
+    "truck_a": (dict(RF=2e6, Mc=5000.0), signals.mixed_road(np.arange(N) * H)),
+    "truck_b": (dict(P10=0.7e6, Kc=5e5, Cc=4000.0, Ctfl=500.0),
+                signals.sine_on(np.arange(N) * H, 4.1, [0, 2], 0.008) + [0.003, 0.0, 0.0, 0.001]),
+}
+READ = OUTPUTS + ("body_z", "cargo2_z", "p1_rl", "h_rr")
+
+
+def test_two_instances_in_libcosim_give_what_fmpy_gives(libcosim, fmu_path, variables, run_fmu):
+    CosimExecution, CosimLocalSlave, CosimObserver, CosimManipulator = libcosim
+    vr = {n: v.valueReference for n, v in variables.items()}
+    execution = CosimExecution.from_step_size(step_size=STEP_NS)
+    index = {name: execution.add_local_slave(CosimLocalSlave(fmu_path=fmu_path, instance_name=name))
+             for name in CASES}
+    assert sorted(index.values()) == [0, 1]
+    observer = CosimObserver.create_last_value()
+    assert execution.add_observer(observer)
+    manipulator = CosimManipulator.create_override()
+    assert execution.add_manipulator(manipulator)
+
+    # What INTERFACE.md and the README say of libcosim: Real variables only, enumerations ignored.
+    seen = {v.name.decode() for v in execution.slave_variables(index["truck_a"])}
+    assert {"RF", "Mc", "q1", "floor_acc_z", "p1_rl"} <= seen
+    assert "rearSuspension" not in seen and "integrator" not in seen
+
+    # Parameters and the first inputs as initial values: the run starts at that equilibrium.
+    for name, (start, u) in CASES.items():
+        for p, value in {**start, **dict(zip(INPUTS, u[0]))}.items():
+            assert execution.real_initial_value(index[name], vr[p], float(value)), p
+    in_refs = [vr[n] for n in INPUTS]
+    rows = {name: [] for name in CASES}
+    for k in range(N):
+        # An override set before step() is applied to that step, which starts at t_k: the same
+        # held input as fmpy's setReal at t_k followed by doStep(t_k, H).
+        if k > 0:
+            for name, (_, u) in CASES.items():
+                assert manipulator.slave_real_values(index[name], in_refs, [float(x) for x in u[k]])
+        assert execution.step(), f"libcosim step {k} failed"
+        for name in CASES:
+            rows[name].append(observer.last_real_values(index[name], [vr[n] for n in READ]))
+    assert execution.status().current_time == N * STEP_NS
+
+    for name, (start, u) in CASES.items():
+        cosim = np.array(rows[name])
+        expected = run_fmu(start, u, H, read=READ)
+        fmpy_rows = np.column_stack([expected[n][1:] for n in READ])
+        assert np.max(np.abs(fmpy_rows[:, :len(OUTPUTS)])) > 0.1, "the road did not excite the truck"
+        peaks = np.max(np.abs(fmpy_rows - fmpy_rows[0]), axis=0)
+        errors = np.max(np.abs(cosim - fmpy_rows), axis=0) / peaks
+        worst = int(np.argmax(errors))
+        print(f"\nlibcosim {name} vs fmpy: max relative error {errors[worst]:.1e} ({READ[worst]}), "
+              f"bit-identical: {np.array_equal(cosim, fmpy_rows)}")
+        assert errors[worst] <= 1e-12, {n: f"{e:.1e}" for n, e in zip(READ, errors) if e > 1e-12}
+    a, b = (np.array(rows[n]) for n in CASES)
+    assert not np.allclose(a, b), "the two instances gave the same results"
