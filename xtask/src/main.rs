@@ -4,6 +4,8 @@ use std::process::ExitCode;
 
 use xtask::{package, simulate, test_runner, win64};
 
+mod paper;
+
 const USAGE: &str = "\
 usage: cargo xtask <task>
 
@@ -13,7 +15,8 @@ tasks:
   simulate   drive the packed FMU over an ISO 8608 road (see `cargo xtask simulate --help`)
   test       cargo tests, FMU packing, the win64 DLL under wine, then the Python harness in
              fmu-tests/ (`--require win64`: fail instead of skipping the win64 test)
-  setup-win64  install the win64 cross toolchain and wine with apt-get (as root)";
+  setup-win64  install the win64 cross toolchain and wine with apt-get (as root)
+  paper      the paper's studies through the FMU: target/paper/, docs/validation.md (`--help`)";
 
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -22,6 +25,7 @@ fn main() -> ExitCode {
         Some("simulate") => simulate::run(&args[1..]),
         Some("test") => test_runner::run(&args[1..]),
         Some("setup-win64") => win64::setup(),
+        Some("paper") => paper::run(&args[1..]),
         Some("help" | "--help" | "-h") => {
             println!("{USAGE}");
             Ok(())

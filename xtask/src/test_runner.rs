@@ -30,8 +30,9 @@ fn stage<T>(name: &str, task: impl FnOnce() -> Result<T>) -> Result<T> {
 }
 
 /// A venv in target/venv with fmu-tests/requirements.txt installed; pip runs only when the
-/// requirements differ from the ones last installed (kept in a stamp file).
-fn python_environment() -> Result<PathBuf> {
+/// requirements differ from the ones last installed (kept in a stamp file). Returns its python
+/// (also used by `cargo xtask paper`).
+pub fn python_environment() -> Result<PathBuf> {
     let requirements_path = paths::workspace_root().join("fmu-tests").join("requirements.txt");
     let requirements = fs::read(&requirements_path).map_err(|error| {
         format!("cannot read {}: {error}; the Python harness must list its packages there", requirements_path.display())
@@ -43,7 +44,7 @@ fn python_environment() -> Result<PathBuf> {
     }
     let stamp = venv.join(".requirements-stamp");
     if fs::read(&stamp).ok().as_ref() == Some(&requirements) {
-        eprintln!("xtask test: {} unchanged since the last install", requirements_path.display());
+        eprintln!("xtask: {} unchanged since the last install", requirements_path.display());
     } else {
         command::run(
             Command::new(venv.join("bin").join("pip"))
