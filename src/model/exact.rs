@@ -3,15 +3,14 @@
 //! an augmented matrix. It is exact for any h, so it only has to be recomputed when h or a
 //! parameter changes.
 
-use super::state_space::{Inputs, StateSpace};
+use super::state_space::{is_zero, matvec, Inputs, StateSpace};
 use nalgebra::{DMatrix, DVector};
 
 #[derive(Clone, Debug)]
 pub struct ExactStep {
     pub h: f64,
-    phi: DMatrix<f64>,
-    gamma0: DMatrix<f64>,
-    gamma1: DMatrix<f64>,
+    /// [Φ Γ0 Γ1]: n rows, n + 8 columns, stored by columns (contiguous for the product).
+    columns: DMatrix<f64>,
 }
 
 impl ExactStep {
@@ -24,19 +23,18 @@ impl ExactStep {
         aug.view_mut((0, n + 4), (n, 4)).copy_from(&ss.bqd);
         aug.view_mut((n, n + 4), (4, 4)).fill_with_identity();
         let e = (aug * h).exp();
-        ExactStep {
-            h,
-            phi: e.view((0, 0), (n, n)).into_owned(),
-            gamma0: e.view((0, n), (n, 4)).into_owned(),
-            gamma1: e.view((0, n + 4), (n, 4)).into_owned(),
-        }
+        ExactStep { h, columns: e.rows(0, n).into_owned() }
     }
 
     /// Advances x in place over one step; `scratch` holds the old state (no allocation).
     pub fn advance(&self, x: &mut DVector<f64>, scratch: &mut DVector<f64>, q0: &Inputs, slope: &Inputs) {
+        let n = x.len();
         scratch.copy_from(x);
-        x.gemv(1.0, &self.phi, scratch, 0.0);
-        x.gemv(1.0, &self.gamma0, q0, 1.0);
-        x.gemv(1.0, &self.gamma1, slope, 1.0);
+        let (phi, gammas) = self.columns.as_slice().split_at(n * n);
+        let (gamma0, gamma1) = gammas.split_at(4 * n);
+        let parts = [(phi, scratch.as_slice()), (gamma0, q0.as_slice()), (gamma1, slope.as_slice())];
+        // Without input derivatives (the usual case) the slope's terms are zeros: skip them.
+        let used = if is_zero(slope) { 2 } else { 3 };
+        matvec::product(x.as_mut_slice(), &parts[..used]);
     }
 }

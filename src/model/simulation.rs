@@ -1,28 +1,30 @@
 //! A running model: the state, the current discretization and the integrator.
 
-use super::dof::{self, N};
+use super::dof::N;
 use super::elements::Vector14;
 use super::exact::ExactStep;
 use super::params::{Integrator, ParamError, Params};
 use super::rk4::{self, Stages};
-use super::state_space::{Inputs, StateSpace};
+use super::state_space::{Inputs, StateSpace, SPRUNG};
 use nalgebra::DVector;
+use std::sync::Arc;
 
 /// How many step sizes keep their discretization.
 const CACHED_STEP_SIZES: usize = 4;
 
+/// The model and its discretizations never change once built, so clones (saved FMU states,
+/// probes) share them: a clone copies the state, not the matrices.
 #[derive(Clone, Debug)]
 pub struct Simulation {
     params: Params,
-    ss: StateSpace,
+    ss: Arc<StateSpace>,
     x: DVector<f64>,
     /// Buffers of the stepping path, so that a step does not allocate.
     scratch: DVector<f64>,
-    acc: DVector<f64>,
     stages: Stages,
     /// Discretizations of the last few step sizes, newest last: masters alternate step sizes
     /// near input events and the stop time, and each costs a matrix exponential.
-    exact: Vec<ExactStep>,
+    exact: Vec<Arc<ExactStep>>,
 }
 
 impl Simulation {
@@ -36,20 +38,19 @@ impl Simulation {
             ss,
             x,
             scratch: DVector::zeros(n),
-            acc: DVector::zeros(N),
             stages: Stages::new(n),
             exact: Vec::with_capacity(CACHED_STEP_SIZES),
         })
     }
 
     /// The state space of a parameter set the chosen integrator can run.
-    fn model(params: &Params) -> Result<StateSpace, ParamError> {
+    fn model(params: &Params) -> Result<Arc<StateSpace>, ParamError> {
         params.validate()?;
         let ss = StateSpace::new(params);
         if params.integrator == Integrator::Rk4 {
             rk4::check_stability(&ss, params.rk4_step)?;
         }
-        Ok(ss)
+        Ok(Arc::new(ss))
     }
 
     pub fn params(&self) -> &Params {
@@ -93,7 +94,7 @@ impl Simulation {
                         if self.exact.len() == CACHED_STEP_SIZES {
                             self.exact.remove(0);
                         }
-                        self.exact.push(ExactStep::new(&self.ss, h));
+                        self.exact.push(Arc::new(ExactStep::new(&self.ss, h)));
                         self.exact.last().unwrap()
                     }
                 };
@@ -105,10 +106,9 @@ impl Simulation {
         }
     }
 
-    /// Z̈ of the 14 degrees of freedom for the current inputs.
-    pub fn accelerations(&mut self, q: &Inputs, q_rate: &Inputs) -> Vector14 {
-        self.ss.accelerations_into(&self.x, q, q_rate, &mut self.acc);
-        Vector14::from_column_slice(self.acc.as_slice())
+    /// Z̈ of the sprung degrees of freedom (index `dof − dof::SEAT`) for the current inputs.
+    pub fn sprung_accelerations(&self, q: &Inputs, q_rate: &Inputs) -> [f64; SPRUNG] {
+        self.ss.sprung_accelerations(&self.x, q, q_rate)
     }
 
     /// d/dt Z̈ (the jerks) for inputs moving at q_rate: rows of A·ẋ + Bq·q̇.
@@ -118,9 +118,10 @@ impl Simulation {
         Vector14::from_fn(|i, _| xddot[N + i])
     }
 
-    /// Vertical acceleration (or its derivative) of the floor point under the cargo centre, at x = −L9.
-    pub fn floor_acc_under_cargo(&self, zdd: &Vector14) -> f64 {
-        zdd[dof::BODY_Z] + self.params.l9 * zdd[dof::BODY_PITCH]
+    /// Vertical acceleration (or its derivative) of the floor point under the cargo centre, at
+    /// x = −L9, from the body's heave and pitch acceleration (or their derivatives).
+    pub fn floor_acc_under_cargo(&self, body_z: f64, body_pitch: f64) -> f64 {
+        body_z + self.params.l9 * body_pitch
     }
 
     /// Absolute chamber pressures (p1, p2) of the rear-left and rear-right air springs; P10
@@ -230,5 +231,26 @@ mod tests {
         a.step(0.1, &q, &Inputs::zeros());
         b.step(0.1, &q, &Inputs::zeros());
         assert!(rel_diff(a.state(), b.state()) > 1e-3);
+    }
+
+    /// fmpy steps to start + (k+1)·h from the previous point, so its step sizes wobble in the
+    /// last bits (a dozen distinct values over 10 s); each is built about once.
+    #[test]
+    fn fmpys_wobbling_step_sizes_reuse_their_discretizations() {
+        let mut sim = Simulation::at_equilibrium(Params::default(), &Inputs::zeros()).unwrap();
+        let (h, mut t, mut sizes, mut builds) = (0.0025, 0.0, Vec::new(), 0);
+        for k in 0..4000 {
+            let next = (k + 1) as f64 * h;
+            let step = next - t;
+            let newest = sim.exact.last().map(Arc::as_ptr);
+            sim.step(step, &road(t), &Inputs::zeros());
+            builds += usize::from(sim.exact.last().map(Arc::as_ptr) != newest);
+            if !sizes.contains(&step) {
+                sizes.push(step);
+            }
+            t = next;
+        }
+        assert!(sizes.len() > CACHED_STEP_SIZES, "{} distinct step sizes", sizes.len());
+        assert!(builds <= sizes.len() + 2, "{builds} discretizations for {} step sizes", sizes.len());
     }
 }

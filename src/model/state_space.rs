@@ -30,7 +30,77 @@ pub struct StateSpace {
     pub air: Option<AirSpring>,
     k_static: Matrix14,
     tyre_stiffness: Inputs,
+    /// The rows of [A Bq Bq̇] that give the sprung accelerations, without their zero columns.
+    sprung: SprungRows,
 }
+
+/// The sprung rows of [A Bq Bq̇] in two blocks, each stored by the columns where it is not
+/// zero: the seat and body, which everything touches, and the cargo layers, which only touch
+/// the body and each other (half of the columns). Each block's sums stay in registers.
+#[derive(Clone, Debug)]
+struct SprungRows {
+    body: RowBlock<{ dof::CARGO1_Z - dof::SEAT }>,
+    cargo: RowBlock<{ N - dof::CARGO1_Z }>,
+}
+
+impl SprungRows {
+    fn new(parts: [&DMatrix<f64>; 3]) -> Self {
+        SprungRows { body: RowBlock::new(parts, N + dof::SEAT), cargo: RowBlock::new(parts, N + dof::CARGO1_Z) }
+    }
+
+    fn times(&self, vectors: [&[f64]; 3]) -> [f64; SPRUNG] {
+        let (body, cargo) = (self.body.times(vectors), self.cargo.times(vectors));
+        std::array::from_fn(|k| if k < body.len() { body[k] } else { cargo[k - body.len()] })
+    }
+}
+
+/// Rows `first..first + R` of [A Bq Bq̇]: the columns that are not zero in all of them, with
+/// their R values, in column order; `ends` closes the columns of A, Bq and Bq̇ in turn.
+#[derive(Clone, Debug)]
+struct RowBlock<const R: usize> {
+    columns: Box<[u16]>,
+    values: Box<[[f64; R]]>,
+    ends: [usize; 3],
+}
+
+impl<const R: usize> RowBlock<R> {
+    fn new(parts: [&DMatrix<f64>; 3], first: usize) -> Self {
+        let (mut columns, mut values) = (Vec::new(), Vec::new());
+        let ends = parts.map(|m| {
+            for (c, column) in m.column_iter().enumerate() {
+                let block: [f64; R] = std::array::from_fn(|r| column[first + r]);
+                if block.iter().any(|&v| v != 0.0) {
+                    columns.push(u16::try_from(c).expect("fewer than 65536 states"));
+                    values.push(block);
+                }
+            }
+            columns.len()
+        });
+        RowBlock { columns: columns.into(), values: values.into(), ends }
+    }
+
+    /// The rows times [x; q; q̇], every row summed in column order like a dense product: the
+    /// skipped columns add only zeros, and −0 is the neutral start (−0 + t = t for every t).
+    #[inline(always)]
+    fn times(&self, vectors: [&[f64]; 3]) -> [f64; R] {
+        let mut sums = [-0.0; R];
+        let mut start = 0;
+        for (vector, &end) in vectors.into_iter().zip(&self.ends) {
+            for (&column, block) in self.columns[start..end].iter().zip(&self.values[start..end]) {
+                let v = vector[column as usize];
+                for (sum, a) in sums.iter_mut().zip(block) {
+                    *sum += a * v;
+                }
+            }
+            start = end;
+        }
+        sums
+    }
+}
+
+/// The degrees of freedom from the seat on (seat, body, cargo layers): the ones whose
+/// accelerations are observed. Index `dof − dof::SEAT` in [`StateSpace::sprung_accelerations`].
+pub const SPRUNG: usize = N - dof::SEAT;
 
 /// Index of the main-chamber state of air corner j (0 = rear-left, 1 = rear-right); p2 follows it.
 pub fn pressure_state(j: usize) -> usize {
@@ -90,7 +160,8 @@ impl StateSpace {
             bq[(N + i, w)] = tyres[w].0 * minv[i];
             bqd[(N + i, w)] = tyres[w].1 * minv[i];
         }
-        StateSpace { a, bq, bqd, geometry, air, k_static, tyre_stiffness }
+        let sprung = SprungRows::new([&a, &bq, &bqd]);
+        StateSpace { a, bq, bqd, geometry, air, k_static, tyre_stiffness, sprung }
     }
 
     pub fn states(&self) -> usize {
@@ -106,16 +177,21 @@ impl StateSpace {
 
     /// ẋ written into `out` (no allocation, for the stepping path).
     pub fn derivative_into(&self, x: &DVector<f64>, q: &Inputs, q_rate: &Inputs, out: &mut DVector<f64>) {
-        out.gemv(1.0, &self.a, x, 0.0);
-        out.gemv(1.0, &self.bq, q, 1.0);
-        out.gemv(1.0, &self.bqd, q_rate, 1.0);
+        let parts = [
+            (self.a.as_slice(), x.as_slice()),
+            (self.bq.as_slice(), q.as_slice()),
+            (self.bqd.as_slice(), q_rate.as_slice()),
+        ];
+        // Without input rates (the usual case) their terms are zeros: skip them.
+        let used = if is_zero(q_rate) { 2 } else { 3 };
+        matvec::product(out.as_mut_slice(), &parts[..used]);
     }
 
-    /// Z̈ (the 14 rows of ẋ that are accelerations) written into `out`, of length 14.
-    pub fn accelerations_into(&self, x: &DVector<f64>, q: &Inputs, q_rate: &Inputs, out: &mut DVector<f64>) {
-        out.gemv(1.0, &self.a.rows(N, N), x, 0.0);
-        out.gemv(1.0, &self.bq.rows(N, N), q, 1.0);
-        out.gemv(1.0, &self.bqd.rows(N, N), q_rate, 1.0);
+    /// Z̈ of the sprung degrees of freedom (seat, body, cargo: index `dof − dof::SEAT`), the
+    /// only accelerations the FMU reports: ten rows of ẋ instead of all of them, and of those
+    /// only the terms that are not zero.
+    pub fn sprung_accelerations(&self, x: &DVector<f64>, q: &Inputs, q_rate: &Inputs) -> [f64; SPRUNG] {
+        self.sprung.times([x.as_slice(), q.as_slice(), q_rate.as_slice()])
     }
 
     /// Static equilibrium for constant road elevations q: the suspensions carry the load with
@@ -154,10 +230,116 @@ impl StateSpace {
     }
 }
 
+/// Whether every input (or rate) is zero, so that its column terms can be skipped.
+pub fn is_zero(v: &Inputs) -> bool {
+    v.iter().all(|&x| x == 0.0)
+}
+
+/// Products of column-major matrices (contiguous columns, as nalgebra stores them) with vectors,
+/// summed in the order of nalgebra's `gemv`: the first column's product, then one column after
+/// the other added to it. So every path here gives the same bits as every other, and as gemv.
+/// With the row count a compile-time constant the sums stay in registers and the loops unroll.
+pub(crate) mod matvec {
+    /// Rows `first..first + R` of `m` (columns `stride` long) times `s`, added column after
+    /// column to `acc`, or starting from the first product when `acc` is `None`.
+    #[inline(always)]
+    fn rows<const R: usize>(acc: Option<[f64; R]>, m: &[f64], stride: usize, first: usize, s: &[f64]) -> [f64; R] {
+        let mut columns = m.chunks_exact(stride).zip(s).map(|(column, &sj)| {
+            let column: &[f64; R] = column[first..first + R].try_into().expect("R rows");
+            (column, sj)
+        });
+        let mut y = match acc {
+            Some(y) => y,
+            None => match columns.next() {
+                Some((column, sj)) => column.map(|a| a * sj),
+                None => [0.0; R],
+            },
+        };
+        for (column, sj) in columns {
+            for (yi, a) in y.iter_mut().zip(column) {
+                *yi += a * sj;
+            }
+        }
+        y
+    }
+
+    /// `out = Σ mₖ·sₖ` over the parts (matrix, vector), every matrix with `out.len()` rows.
+    pub fn product(out: &mut [f64], parts: &[(&[f64], &[f64])]) {
+        match out.len() {
+            // The air (32 states) and leaf (28) models.
+            32 => fixed::<16>(out, parts),
+            28 => fixed::<14>(out, parts),
+            _ => dynamic(out, parts),
+        }
+    }
+
+    /// The product in two halves of `H` rows, each with its sums in registers (16 of them for
+    /// the 32 states would spill: SSE2 has 16 registers of two).
+    #[inline(always)]
+    fn fixed<const H: usize>(out: &mut [f64], parts: &[(&[f64], &[f64])]) {
+        let stride = 2 * H;
+        for (half, first) in out.chunks_exact_mut(H).zip([0, H]) {
+            let mut acc = None;
+            for &(m, s) in parts {
+                acc = Some(rows::<H>(acc, m, stride, first, s));
+            }
+            half.copy_from_slice(&acc.unwrap_or([0.0; H]));
+        }
+    }
+
+    fn dynamic(out: &mut [f64], parts: &[(&[f64], &[f64])]) {
+        let mut started = false;
+        for &(m, s) in parts {
+            for (column, &sj) in m.chunks_exact(out.len()).zip(s) {
+                for (yi, a) in out.iter_mut().zip(column) {
+                    *yi = if started { *yi + a * sj } else { a * sj };
+                }
+                started = true;
+            }
+        }
+        if !started {
+            out.fill(0.0);
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use nalgebra::{Complex, DMatrix};
+
+    /// The fast products give exactly nalgebra's bits, for the model's sizes and any other.
+    #[test]
+    fn products_equal_nalgebras_gemv_bit_for_bit() {
+        for n in [5, 28, 32, 33] {
+            let m = DMatrix::from_fn(n, n, |i, j| ((i * 31 + j * 17) % 13) as f64 / 7.0 - 0.9);
+            let b = DMatrix::from_fn(n, 4, |i, j| ((i * 5 + j * 3) % 7) as f64 / 3.0 - 1.1);
+            let x = DVector::from_fn(n, |i, _| (i as f64 * 0.37).sin());
+            let q = Inputs::from_column_slice(&[0.1, -0.3, 0.7, 1e-3]);
+            let mut expected = DVector::zeros(n);
+            expected.gemv(1.0, &m, &x, 0.0);
+            expected.gemv(1.0, &b, &q, 1.0);
+            let mut out = vec![f64::NAN; n];
+            matvec::product(&mut out, &[(m.as_slice(), x.as_slice()), (b.as_slice(), q.as_slice())]);
+            assert_eq!(out, expected.as_slice(), "n = {n}");
+        }
+    }
+
+    #[test]
+    fn sprung_accelerations_are_rows_of_the_derivative() {
+        for rear in [Suspension::Air, Suspension::Leaf] {
+            let ss = StateSpace::new(&Params { rear_suspension: rear, ctrl: 500.0, ..Params::default() });
+            let x = DVector::from_fn(ss.states(), |i, _| 1e-3 * (i as f64 * 0.7).cos());
+            let (q, rate) = (inputs([0.01, -0.02, 0.005, 0.0]), inputs([0.1, 0.0, -0.2, 0.3]));
+            for rate in [Inputs::zeros(), rate] {
+                let xdot = ss.derivative(&x, &q, &rate);
+                let zdd = ss.sprung_accelerations(&x, &q, &rate);
+                for (k, &value) in zdd.iter().enumerate() {
+                    assert_eq!(value, xdot[N + dof::SEAT + k], "{rear:?} row {k}");
+                }
+            }
+        }
+    }
 
     fn inputs(v: [f64; 4]) -> Inputs {
         Inputs::from_column_slice(&v)

@@ -22,6 +22,15 @@ const ACCELERATIONS: [(u32, usize); 9] = [
     (vr::CARGO2_ACC_ROLL, dof::CARGO2_ROLL),
 ];
 
+// Every output is an acceleration of a sprung degree of freedom, which are all that is computed.
+const _: () = {
+    let mut k = 0;
+    while k < ACCELERATIONS.len() {
+        assert!(ACCELERATIONS[k].1 >= dof::SEAT);
+        k += 1;
+    }
+};
+
 /// Displacement and velocity locals of each degree of freedom, in dof order.
 const DOF_LOCALS: [(u32, u32); dof::N] = [
     (vr::WHEEL_FL_Z, vr::WHEEL_FL_Z_VEL),
@@ -56,7 +65,10 @@ pub struct VehicleCargo {
     /// Every output and local, indexed by value reference, for the current point (allocated
     /// once, so that reading outputs does not allocate).
     observed: Vec<f64>,
-    observed_valid: bool,
+    /// Whether the outputs, and the locals, in `observed` are those of the current point: each
+    /// group is computed when one of its values is first read.
+    outputs_valid: bool,
+    locals_valid: bool,
 }
 
 /// Enumeration items in the order of their values 1, 2, … in the XML.
@@ -82,23 +94,43 @@ impl VehicleCargo {
 
     /// Something changed the current point: before the run it also moves the equilibrium.
     fn invalidate(&mut self) {
-        self.observed_valid = false;
+        self.outputs_valid = false;
+        self.locals_valid = false;
         if !self.running {
             self.sim = None;
         }
     }
 
+    /// `observed` with every output and local of the current point.
     fn observe(&mut self) -> ModelResult<&[f64]> {
-        if !self.observed_valid {
+        self.outputs()?;
+        self.locals()
+    }
+
+    /// `observed` with the outputs of the current point (the locals may be stale).
+    fn outputs(&mut self) -> ModelResult<&[f64]> {
+        if !self.outputs_valid {
             let q = self.inputs;
             self.simulation()?;
-            let sim = self.sim.as_mut().unwrap();
+            let sim = self.sim.as_ref().unwrap();
             let values = &mut self.observed;
-            let zdd = sim.accelerations(&q, &Inputs::zeros());
+            let zdd = sim.sprung_accelerations(&q, &Inputs::zeros());
             for (vr, i) in ACCELERATIONS {
-                values[vr as usize] = zdd[i];
+                values[vr as usize] = zdd[i - dof::SEAT];
             }
-            values[vr::FLOOR_CARGO_ACC_Z as usize] = sim.floor_acc_under_cargo(&zdd);
+            values[vr::FLOOR_CARGO_ACC_Z as usize] =
+                sim.floor_acc_under_cargo(zdd[dof::BODY_Z - dof::SEAT], zdd[dof::BODY_PITCH - dof::SEAT]);
+            self.outputs_valid = true;
+        }
+        Ok(&self.observed)
+    }
+
+    /// `observed` with the locals of the current point (the outputs may be stale).
+    fn locals(&mut self) -> ModelResult<&[f64]> {
+        if !self.locals_valid {
+            self.simulation()?;
+            let sim = self.sim.as_ref().unwrap();
+            let values = &mut self.observed;
             let x = sim.state();
             for (i, (z, v)) in DOF_LOCALS.into_iter().enumerate() {
                 values[z as usize] = x[i];
@@ -111,9 +143,46 @@ impl VehicleCargo {
                 values[v1 as usize] = p1;
                 values[v2 as usize] = p2;
             }
-            self.observed_valid = true;
+            self.locals_valid = true;
         }
         Ok(&self.observed)
+    }
+
+    /// Every Real but an output of a point already observed.
+    #[inline(never)]
+    fn read_real(&mut self, vr: u32) -> ModelResult<f64> {
+        match VARIABLES.get(vr as usize).map(|v| v.causality) {
+            Some(Causality::Output) => return Ok(self.outputs()?[vr as usize]),
+            Some(Causality::Local) => return Ok(self.locals()?[vr as usize]),
+            _ => {}
+        }
+        if let Some(i) = input_index(vr) {
+            return Ok(self.inputs[i]);
+        }
+        if let Some(value) = real_parameter(&mut self.params, vr) {
+            return Ok(*value);
+        }
+        match vr {
+            vr::P10_STATIC => Ok(self.params.p10_static()),
+            vr::IC_PITCH => Ok(self.params.ic_pitch()),
+            vr::IC_ROLL => Ok(self.params.ic_roll()),
+            _ => Ok(self.observe()?[vr as usize]),
+        }
+    }
+
+    /// A parameter: before the run it only moves the start; during it (tunable ones) it
+    /// rebuilds the model.
+    #[inline(never)]
+    fn set_parameter(&mut self, vr: u32, value: f64) -> ModelResult<()> {
+        let mut params = self.params.clone();
+        let slot = real_parameter(&mut params, vr).ok_or_else(|| format!("value reference {vr} is not a parameter"))?;
+        *slot = value;
+        if let Some(sim) = self.sim.as_mut() {
+            // A tunable parameter during the run: takes effect from the next step.
+            sim.retune(params.clone()).map_err(|e| e.to_string())?;
+        }
+        self.params = params;
+        Ok(())
     }
 }
 
@@ -129,40 +198,30 @@ impl Model for VehicleCargo {
             sim: None,
             running: false,
             observed: vec![f64::NAN; VARIABLES.len()],
-            observed_valid: false,
+            outputs_valid: false,
+            locals_valid: false,
         }
     }
 
+    /// The stepping path (outputs already computed for this point) is small enough to inline
+    /// into the FMI layer; everything else is in `read_real`.
+    #[inline]
     fn get_real(&mut self, vr: u32) -> ModelResult<f64> {
-        if let Some(i) = input_index(vr) {
-            return Ok(self.inputs[i]);
+        if self.outputs_valid && is_output(vr) {
+            return Ok(self.observed[vr as usize]);
         }
-        if let Some(value) = real_parameter(&mut self.params, vr) {
-            return Ok(*value);
-        }
-        match vr {
-            vr::P10_STATIC => Ok(self.params.p10_static()),
-            vr::IC_PITCH => Ok(self.params.ic_pitch()),
-            vr::IC_ROLL => Ok(self.params.ic_roll()),
-            _ => Ok(self.observe()?[vr as usize]),
-        }
+        self.read_real(vr)
     }
 
+    /// Inputs, the stepping path, are inlined; parameters go to `set_parameter`.
+    #[inline]
     fn set_real(&mut self, vr: u32, value: f64) -> ModelResult<()> {
         self.invalidate();
         if let Some(i) = input_index(vr) {
             self.inputs[i] = value;
             return Ok(());
         }
-        let mut params = self.params.clone();
-        let slot = real_parameter(&mut params, vr).ok_or_else(|| format!("value reference {vr} is not a parameter"))?;
-        *slot = value;
-        if let Some(sim) = self.sim.as_mut() {
-            // A tunable parameter during the run: takes effect from the next step.
-            sim.retune(params.clone()).map_err(|e| e.to_string())?;
-        }
-        self.params = params;
-        Ok(())
+        self.set_parameter(vr, value)
     }
 
     fn get_integer(&mut self, vr: u32) -> ModelResult<i32> {
@@ -191,7 +250,8 @@ impl Model for VehicleCargo {
 
     fn do_step(&mut self, h: f64) -> ModelResult<()> {
         let (q, slopes) = (self.inputs, self.slopes);
-        self.observed_valid = false;
+        self.outputs_valid = false;
+        self.locals_valid = false;
         self.slopes = Inputs::zeros();
         self.simulation()?.step(h, &q, &slopes);
         Ok(())
@@ -209,7 +269,9 @@ impl Model for VehicleCargo {
         let jerks = sim.jerks(&q, &slopes);
         match ACCELERATIONS.iter().find(|(v, _)| *v == vr) {
             Some(&(_, i)) => Ok(jerks[i]),
-            None if vr == vr::FLOOR_CARGO_ACC_Z => Ok(sim.floor_acc_under_cargo(&jerks)),
+            None if vr == vr::FLOOR_CARGO_ACC_Z => {
+                Ok(sim.floor_acc_under_cargo(jerks[dof::BODY_Z], jerks[dof::BODY_PITCH]))
+            }
             None => Err(format!("value reference {vr} is not an output")),
         }
     }
@@ -287,6 +349,10 @@ impl Model for VehicleCargo {
         m.running = running;
         Ok(m)
     }
+}
+
+fn is_output(vr: u32) -> bool {
+    VARIABLES.get(vr as usize).is_some_and(|v| v.causality == Causality::Output)
 }
 
 /// The Real parameters, in value-reference order (the layout of a serialized state).

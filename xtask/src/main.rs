@@ -2,7 +2,7 @@
 
 use std::process::ExitCode;
 
-use xtask::{package, simulate, test_runner, win64};
+use xtask::{bench, package, simulate, test_runner, win64};
 
 mod paper;
 
@@ -16,6 +16,7 @@ tasks:
   test       cargo tests, FMU packing, the win64 DLL under wine, then the Python harness in
              fmu-tests/ (`--require win64`: fail instead of skipping the win64 test)
   setup-win64  install the win64 cross toolchain and wine with apt-get (as root)
+  bench      time a step of the packed FMU against its bare arithmetic (`cargo xtask bench --help`)
   paper      the paper's studies through the FMU: target/paper/, docs/validation.md (`--help`)";
 
 fn main() -> ExitCode {
@@ -25,6 +26,7 @@ fn main() -> ExitCode {
         Some("simulate") => simulate::run(&args[1..]),
         Some("test") => test_runner::run(&args[1..]),
         Some("setup-win64") => win64::setup(),
+        Some("bench") => bench::run(&args[1..]),
         Some("paper") => paper::run(&args[1..]),
         Some("help" | "--help" | "-h") => {
             println!("{USAGE}");
