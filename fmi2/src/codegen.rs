@@ -339,8 +339,10 @@ mod tests {
 </fmiModelDescription>"#;
 
     fn render_xml(xml: &str) -> Generated {
-        let dir =
-            std::env::temp_dir().join(format!("fmi2-codegen-{}-{:x}", std::process::id(), fnv1a128(xml.as_bytes())));
+        // Tests run in parallel: every call gets a folder of its own.
+        static CALLS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+        let call = CALLS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        let dir = std::env::temp_dir().join(format!("fmi2-codegen-{}-{call}", std::process::id()));
         fs::create_dir_all(&dir).unwrap();
         let (md, doc) = (dir.join("md.xml"), dir.join("doc.html"));
         fs::write(&md, xml).unwrap();
