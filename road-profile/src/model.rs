@@ -100,6 +100,10 @@ pub struct RoadProfile {
     /// d speed/dt for the next step only (first-order hold).
     acceleration: f64,
     distance: f64,
+    /// The rounding error of `distance` as the sum of the steps' advances (Neumaier's compensated
+    /// summation): the front axle is at `distance + compensation`, so a road sampled with any
+    /// communication step stays the same to an ulp of the distance, however long the run.
+    compensation: f64,
     /// Built at the end of initialization, or when read before it.
     road: Option<Road>,
     running: bool,
@@ -110,11 +114,27 @@ pub struct RoadProfile {
 impl RoadProfile {
     fn wheels(&mut self) -> [f64; 4] {
         if self.wheels.is_none() {
-            let distance = self.distance;
+            let distance = self.position();
             let road = self.road.get_or_insert_with(|| self.params.road());
             self.wheels = Some(road.wheels(distance));
         }
         self.wheels.unwrap()
+    }
+
+    /// Where the front axle is.
+    fn position(&self) -> f64 {
+        self.distance + self.compensation
+    }
+
+    /// Adds `advance` to the distance, keeping the rounding error in `compensation`.
+    fn advance(&mut self, advance: f64) {
+        let sum = self.distance + advance;
+        self.compensation += if self.distance.abs() >= advance.abs() {
+            (self.distance - sum) + advance
+        } else {
+            (advance - sum) + self.distance
+        };
+        self.distance = sum;
     }
 
     fn invalidate(&mut self) {
@@ -152,6 +172,7 @@ impl Model for RoadProfile {
             speed: 20.0,
             acceleration: 0.0,
             distance: 0.0,
+            compensation: 0.0,
             road: None,
             running: false,
             wheels: None,
@@ -164,7 +185,7 @@ impl Model for RoadProfile {
         }
         match vr {
             vr::SPEED => Ok(self.speed),
-            vr::DISTANCE => Ok(self.distance),
+            vr::DISTANCE => Ok(self.position()),
             _ => match OUTPUTS.iter().position(|&v| v == vr) {
                 Some(i) => Ok(self.wheels()[i]),
                 None => Err(format!("value reference {vr} is not a Real")),
@@ -205,7 +226,7 @@ impl Model for RoadProfile {
         if end_speed < 0.0 {
             return Err(format!("the speed would become {end_speed} m/s during the step: reversing is not supported"));
         }
-        self.distance += self.speed * h + 0.5 * self.acceleration * h * h;
+        self.advance(self.speed * h + 0.5 * self.acceleration * h * h);
         self.acceleration = 0.0;
         self.wheels = None;
         self.wheels();
@@ -235,7 +256,7 @@ impl Model for RoadProfile {
         let integers: Vec<f64> = integer_parameters().map(|vr| *params.integer(vr).unwrap() as f64).collect();
         out.f64s(&reals);
         out.f64s(&integers);
-        out.f64s(&[self.speed, self.acceleration, self.distance]);
+        out.f64s(&[self.speed, self.acceleration, self.distance, self.compensation]);
         out.u8(self.running as u8);
         match &self.road {
             None => out.u8(0),
@@ -268,10 +289,12 @@ impl Model for RoadProfile {
             *m.params.integer(vr).unwrap() = checked(vr, value)? as i32;
         }
         let motion = input.f64s()?;
-        let [speed, acceleration, distance] = motion[..] else { return Err("the state's motion is malformed".into()) };
+        let [speed, acceleration, distance, compensation] = motion[..] else {
+            return Err("the state's motion is malformed".into());
+        };
         m.speed = checked(vr::SPEED, speed)?;
-        (m.acceleration, m.distance) = (acceleration, distance);
-        if !(acceleration.is_finite() && distance.is_finite()) {
+        (m.acceleration, m.distance, m.compensation) = (acceleration, distance, compensation);
+        if !(acceleration.is_finite() && distance.is_finite() && compensation.is_finite()) {
             return Err("the state's motion is not finite".into());
         }
         m.running = input.u8()? != 0;
@@ -343,6 +366,21 @@ mod tests {
                 assert!((q[i] - q_fine[i]).abs() < 1e-12, "t {t} wheel {i}: {} vs {}", q[i], q_fine[i]);
             }
         }
+    }
+
+    #[test]
+    fn the_distance_does_not_drift_with_the_number_of_steps() {
+        // 60 s at 17 m/s: 60000 steps of 1 ms and 24000 of 2.5 ms. Plain summation ends 1.5e-9 m
+        // and 3e-10 m off 1020 m: on the slope of a bump (up to 0.5), q would differ by 6e-10 m.
+        let distance = |h: f64, n: usize| {
+            let mut m = RoadProfile::new();
+            m.set_real(vr::SPEED, 17.0).unwrap();
+            m.exit_initialization().unwrap();
+            (0..n).for_each(|_| m.do_step(h).unwrap());
+            m.get_real(vr::DISTANCE).unwrap()
+        };
+        let (fine, coarse) = (distance(0.001, 60_000), distance(0.0025, 24_000));
+        assert!((fine - 1020.0).abs() < 1e-12 && (coarse - 1020.0).abs() < 1e-12, "{fine} {coarse}");
     }
 
     #[test]

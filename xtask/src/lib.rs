@@ -2,12 +2,14 @@
 //! running every test stage. A library so that the integration tests can reuse the FMI host.
 
 pub mod bench;
+pub mod bump;
 pub mod command;
 pub mod host;
 pub mod model;
 pub mod package;
 pub mod paths;
 pub mod simulate;
+pub mod ssp;
 pub mod test_runner;
 pub mod win64;
 

@@ -2,7 +2,7 @@
 
 use std::process::ExitCode;
 
-use xtask::{bench, package, simulate, test_runner, win64};
+use xtask::{bench, bump, package, simulate, ssp, test_runner, win64};
 
 mod paper;
 
@@ -10,14 +10,17 @@ const USAGE: &str = "\
 usage: cargo xtask <task>
 
 tasks:
-  fmu        build the release library and pack target/fmu/VehicleCargo.fmu, with the win64
-             DLL when its cross toolchain is installed (`--require win64`: fail when it is not)
+  fmu        build the release libraries and pack target/fmu/VehicleCargo.fmu and
+             target/fmu/RoadProfile.fmu, with their win64 DLLs when the cross toolchain is
+             installed (`--require win64`: fail when it is not), and target/ssp/road_truck.ssp
   simulate   drive the packed FMU over an ISO 8608 road (see `cargo xtask simulate --help`)
   test       cargo tests, FMU packing, the win64 DLL under wine, then the Python harness in
              fmu-tests/ (`--require win64`: fail instead of skipping the win64 test)
   setup-win64  install the win64 cross toolchain and wine with apt-get (as root)
   bench      time a step of the packed FMU against its bare arithmetic (`cargo xtask bench --help`)
-  paper      the paper's studies through the FMU: target/paper/, docs/validation.md (`--help`)";
+  paper      the paper's studies through the FMU: target/paper/, docs/validation.md (`--help`)
+  ssp        run target/ssp/road_truck.ssp in fmpy and libcosim, print its RMS table (`--help`)
+  bump       the speed-bump study: docs/bump.md, docs/figures/bump_*.png (`--help`)";
 
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -28,6 +31,8 @@ fn main() -> ExitCode {
         Some("setup-win64") => win64::setup(),
         Some("bench") => bench::run(&args[1..]),
         Some("paper") => paper::run(&args[1..]),
+        Some("ssp") => ssp::run(&args[1..]),
+        Some("bump") => bump::run(&args[1..]),
         Some("help" | "--help" | "-h") => {
             println!("{USAGE}");
             Ok(())

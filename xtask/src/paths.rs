@@ -20,3 +20,13 @@ pub fn target_dir() -> PathBuf {
 pub fn fmu_path() -> PathBuf {
     target_dir().join("fmu").join("VehicleCargo.fmu")
 }
+
+/// The archive `cargo xtask fmu` writes for the FMU `model_identifier` (beside VehicleCargo's).
+pub fn fmu_path_of(model_identifier: &str) -> PathBuf {
+    target_dir().join("fmu").join(format!("{model_identifier}.fmu"))
+}
+
+/// The SSP of RoadProfile driving VehicleCargo that `cargo xtask fmu` packs from systems/.
+pub fn ssp_path() -> PathBuf {
+    target_dir().join("ssp").join("road_truck.ssp")
+}

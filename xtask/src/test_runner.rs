@@ -61,6 +61,8 @@ fn pytest(python: &Path, fmu: &Path) -> Result<()> {
         .args(["-m", "pytest", "fmu-tests", "-q"])
         .current_dir(paths::workspace_root())
         .env("VEHICLECARGO_FMU", fmu)
+        .env("ROADPROFILE_FMU", package::ROAD_PROFILE.fmu_path())
+        .env("ROADTRUCK_SSP", paths::ssp_path())
         .status()
         .map_err(|error| format!("cannot start {}: {error}", python.display()))?;
     match status.code() {

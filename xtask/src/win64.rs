@@ -72,9 +72,14 @@ impl Requirement {
     }
 }
 
-/// The archive entry of the DLL (FMI 2.0, section 2.3).
+/// The archive entry of VehicleCargo's DLL (FMI 2.0, section 2.3).
 pub fn binary_entry() -> String {
-    format!("binaries/win64/{MODEL_IDENTIFIER}.dll")
+    binary_entry_of(MODEL_IDENTIFIER)
+}
+
+/// The archive entry of the DLL of the FMU `model_identifier`.
+pub fn binary_entry_of(model_identifier: &str) -> String {
+    format!("binaries/win64/{model_identifier}.dll")
 }
 
 /// Why the cross toolchain cannot be used, or `Ok` when it can.
@@ -121,9 +126,9 @@ fn install_hint() -> &'static str {
     "`cargo xtask setup-win64` (as root) installs it"
 }
 
-/// The DLL's bytes when it can be built; `None` (with a message) when the toolchain is missing
-/// and the win64 binary is not required.
-pub fn build_if_possible(requirement: Requirement) -> Result<Option<Vec<u8>>> {
+/// The DLLs' bytes, one per cargo package in `packages`, when they can be built; `None` (with
+/// a message) when the toolchain is missing and the win64 binaries are not required.
+pub fn build_if_possible(requirement: Requirement, packages: &[&str]) -> Result<Option<Vec<Vec<u8>>>> {
     if let Err(reason) = toolchain() {
         return match requirement {
             Requirement::Required => {
@@ -139,21 +144,29 @@ pub fn build_if_possible(requirement: Requirement) -> Result<Option<Vec<u8>>> {
             }
         };
     }
-    let dll = build()?;
-    let bytes = fs::read(&dll).map_err(|error| format!("cannot read {}: {error}", dll.display()))?;
-    let report = inspect(&dll)?;
-    eprintln!("win64: {} exports the {} FMI functions; imports {}", dll.display(), FMI2_FUNCTIONS.len(), report);
-    Ok(Some(bytes))
+    let mut dlls = Vec::new();
+    for dll in build(packages)? {
+        let bytes = fs::read(&dll).map_err(|error| format!("cannot read {}: {error}", dll.display()))?;
+        let report = inspect(&dll)?;
+        eprintln!("win64: {} exports the {} FMI functions; imports {}", dll.display(), FMI2_FUNCTIONS.len(), report);
+        dlls.push(bytes);
+    }
+    Ok(Some(dlls))
 }
 
-/// Cross-builds the release DLL from the same sources and features as the Linux binary, into
-/// its own target directory (target/win64) so that it never invalidates the host build.
-pub fn build() -> Result<PathBuf> {
+/// Cross-builds the release DLLs of the cargo `packages` from the same sources and features as
+/// the Linux binaries, in one cargo run, into their own target directory (target/win64) so that
+/// it never invalidates the host build. Returns the DLLs in the order of `packages`.
+pub fn build(packages: &[&str]) -> Result<Vec<PathBuf>> {
     let target_dir = paths::target_dir().join("win64");
     let started = Instant::now();
     let mut cargo = Command::new(DEBIAN_CARGO);
+    cargo.arg("build");
+    for package in packages {
+        cargo.args(["-p", package]);
+    }
     cargo
-        .args(["build", "--release", "-p", "vehicle-cargo", "--lib", "--target", TARGET, "-Zbuild-std=std,panic_abort"])
+        .args(["--release", "--lib", "--target", TARGET, "-Zbuild-std=std,panic_abort"])
         .arg("--target-dir")
         .arg(&target_dir)
         .current_dir(paths::workspace_root())
@@ -181,7 +194,8 @@ pub fn build() -> Result<PathBuf> {
     }
     command::run(&mut cargo)?;
     eprintln!("win64: cross build finished in {:.1} s", started.elapsed().as_secs_f64());
-    Ok(target_dir.join(TARGET).join("release").join("vehicle_cargo.dll"))
+    let release = target_dir.join(TARGET).join("release");
+    Ok(packages.iter().map(|package| release.join(format!("{}.dll", package.replace('-', "_")))).collect())
 }
 
 /// Checks with objdump that `dll` exports exactly the 34 FMI functions and imports Windows
