@@ -78,19 +78,19 @@
   <ModelVariables>
   <ScalarVariable name="q1" valueReference="0" causality="input" variability="continuous"
       description="Road elevation under the front-left wheel (z up, deviation from the static road level)">
-    <Real unit="m" start="0"/>
+    <Real unit="m" min="-10" max="10" start="0"/>
   </ScalarVariable>
   <ScalarVariable name="q2" valueReference="1" causality="input" variability="continuous"
       description="Road elevation under the front-right wheel (z up, deviation from the static road level)">
-    <Real unit="m" start="0"/>
+    <Real unit="m" min="-10" max="10" start="0"/>
   </ScalarVariable>
   <ScalarVariable name="q3" valueReference="2" causality="input" variability="continuous"
       description="Road elevation under the rear-left wheel (z up, deviation from the static road level)">
-    <Real unit="m" start="0"/>
+    <Real unit="m" min="-10" max="10" start="0"/>
   </ScalarVariable>
   <ScalarVariable name="q4" valueReference="3" causality="input" variability="continuous"
       description="Road elevation under the rear-right wheel (z up, deviation from the static road level)">
-    <Real unit="m" start="0"/>
+    <Real unit="m" min="-10" max="10" start="0"/>
   </ScalarVariable>
   <ScalarVariable name="floor_acc_z" valueReference="4" causality="output" variability="continuous" initial="calculated"
       description="Vertical acceleration of the vehicle floor (body) at its centre of mass, z up">

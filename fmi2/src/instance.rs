@@ -86,6 +86,19 @@ impl<M: Model> Snapshot<M> {
         let stop = p.f64()?;
         let model = M::deserialize(&mut p)?;
         p.finish()?;
+        if !(time.is_finite() && stop.is_finite()) {
+            return Err("the serialized FMU state holds a time that is not finite".into());
+        }
+        // Only states fmi2GetFMUstate can save, in the model's phase (an error may come in either).
+        let consistent = match state {
+            State::Instantiated | State::InitializationMode => !model.is_running(),
+            State::StepComplete | State::Terminated => model.is_running(),
+            State::Error => true,
+            State::StepFailed | State::Fatal => false,
+        };
+        if !consistent {
+            return Err(format!("the serialized FMU state's phase {state} contradicts its model's"));
+        }
         Ok(Snapshot { state, time, stop_time: stop_defined.then_some(stop), model })
     }
 }
@@ -252,8 +265,19 @@ impl<M: Model> Instance<M> {
             for (&vr, &value) in vrs.iter().zip(values) {
                 i.check_set(Self::variable(vr, &[ValueType::Real])?, value)?;
             }
-            for (&vr, &value) in vrs.iter().zip(values) {
-                i.model.set_real(vr, value)?;
+            // A parameter can still be refused by the model (it validates the whole set): apply
+            // to a copy then, so that a refused call changes nothing. Inputs alone cannot fail.
+            let inputs_only = vrs.iter().all(|&vr| M::VARIABLES[vr as usize].causality == Causality::Input);
+            if inputs_only {
+                for (&vr, &value) in vrs.iter().zip(values) {
+                    i.model.set_real(vr, value)?;
+                }
+            } else {
+                let mut model = i.model.clone();
+                for (&vr, &value) in vrs.iter().zip(values) {
+                    model.set_real(vr, value)?;
+                }
+                i.model = model;
             }
             Ok(Status::Ok)
         })
@@ -264,9 +288,11 @@ impl<M: Model> Instance<M> {
             for (&vr, &value) in vrs.iter().zip(values) {
                 i.check_set(Self::variable(vr, &[ValueType::Integer, ValueType::Enumeration])?, value as f64)?;
             }
+            let mut model = i.model.clone();
             for (&vr, &value) in vrs.iter().zip(values) {
-                i.model.set_integer(vr, value)?;
+                model.set_integer(vr, value)?;
             }
+            i.model = model;
             Ok(Status::Ok)
         })
     }

@@ -38,6 +38,8 @@ pub trait Model: Sized + Clone {
     fn set_integer(&mut self, vr: u32, value: i32) -> ModelResult<()>;
     /// The end of initialization: from here on, fixed parameters are frozen.
     fn exit_initialization(&mut self) -> ModelResult<()>;
+    /// Whether initialization has ended (a restored FMU state must agree with its phase).
+    fn is_running(&self) -> bool;
     /// Advances the model by h (time itself is kept by the FMI layer).
     fn do_step(&mut self, h: f64) -> ModelResult<()>;
     /// The first time derivative of Real input `vr`, for the next step only.

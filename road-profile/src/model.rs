@@ -214,6 +214,10 @@ impl Model for RoadProfile {
         Ok(())
     }
 
+    fn is_running(&self) -> bool {
+        self.running
+    }
+
     fn exit_initialization(&mut self) -> ModelResult<()> {
         self.wheels();
         self.running = true;

@@ -15,7 +15,8 @@ pub struct ExactStep {
 
 impl ExactStep {
     /// exp(h·[[A, Bq, Bq̇], [0, 0, I], [0, 0, 0]]): the state, the input value and its slope.
-    pub fn new(ss: &StateSpace, h: f64) -> Self {
+    /// None when the exponential is not finite (a step far beyond the model's time scales).
+    pub fn new(ss: &StateSpace, h: f64) -> Option<Self> {
         let n = ss.states();
         let mut aug = DMatrix::zeros(n + 8, n + 8);
         aug.view_mut((0, 0), (n, n)).copy_from(&ss.a);
@@ -23,7 +24,8 @@ impl ExactStep {
         aug.view_mut((0, n + 4), (n, 4)).copy_from(&ss.bqd);
         aug.view_mut((n, n + 4), (4, 4)).fill_with_identity();
         let e = (aug * h).exp();
-        ExactStep { h, columns: e.rows(0, n).into_owned() }
+        let columns = e.rows(0, n).into_owned();
+        columns.iter().all(|v| v.is_finite()).then_some(ExactStep { h, columns })
     }
 
     /// Advances x in place over one step; `scratch` holds the old state (no allocation).

@@ -272,6 +272,19 @@ impl Params {
                 reason: "must exceed the atmospheric pressure PA".into(),
             });
         }
+        if self.rear_suspension == Suspension::Air {
+            let stiffness = crate::model::air_spring::AirSpring::new(self).static_stiffness();
+            if stiffness <= 0.0 {
+                return Err(ParamError {
+                    name: "nu",
+                    value: self.nu,
+                    reason: format!(
+                        "with alpha = {} leaves the rear air springs without static stiffness (KV12 + KA = {stiffness} N/m): the body has no equilibrium",
+                        self.alpha
+                    ),
+                });
+            }
+        }
         Ok(())
     }
 }
@@ -310,5 +323,8 @@ mod tests {
         assert_eq!((e.name, e.reason.as_str()), ("Mrl", "must be positive"));
         let e = Params { p10: 0.09e6, ..Params::default() }.validate().unwrap_err();
         assert_eq!(e.name, "P10");
+        let e = Params { nu: 0.0, alpha: 0.0, ..Params::default() }.validate().unwrap_err();
+        assert_eq!(e.name, "nu");
+        Params { nu: 0.0, alpha: 0.0, rear_suspension: Suspension::Leaf, ..Params::default() }.validate().unwrap();
     }
 }

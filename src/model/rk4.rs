@@ -50,6 +50,20 @@ pub fn substeps(h: f64, max_step: f64) -> usize {
     ((h / max_step) * (1.0 - 1e-12)).ceil().max(1.0) as usize
 }
 
+/// The most sub-steps one communication step may take (about a second of work): beyond it a
+/// step is refused rather than left to run for hours.
+pub const MAX_SUBSTEPS: f64 = 1e6;
+
+/// Refuses a step that would need more than [`MAX_SUBSTEPS`] sub-steps.
+pub fn check_substeps(h: f64, max_step: f64) -> Result<(), String> {
+    match h / max_step <= MAX_SUBSTEPS {
+        true => Ok(()),
+        false => Err(format!(
+            "a step of {h} s needs more than {MAX_SUBSTEPS:e} RK4 sub-steps of rk4_step = {max_step} s: use integrator = exact or shorter communication steps"
+        )),
+    }
+}
+
 /// The stage buffers, kept between steps so that stepping does not allocate.
 #[derive(Clone, Debug)]
 pub struct Stages {
@@ -126,6 +140,13 @@ mod tests {
             let bounded = x.iter().all(|v| v.abs() <= 1.0);
             assert_eq!(!bounded, grows, "step {step}: {}", x.amax());
         }
+    }
+
+    #[test]
+    fn steps_needing_too_many_substeps_are_refused() {
+        check_substeps(2500.0, 0.0025).unwrap();
+        assert!(check_substeps(2500.1, 0.0025).unwrap_err().contains("integrator = exact"));
+        assert!(check_substeps(1e300, 0.0025).is_err());
     }
 
     #[test]

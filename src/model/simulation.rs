@@ -77,7 +77,10 @@ impl Simulation {
     /// Changes parameters mid-run (e.g. the orifice resistance): the state stays continuous.
     /// The suspension type fixes the state layout, so it cannot change here.
     pub fn retune(&mut self, params: Params) -> Result<(), ParamError> {
-        assert_eq!(params.rear_suspension, self.params.rear_suspension, "the suspension type is fixed during a run");
+        if params.rear_suspension != self.params.rear_suspension {
+            let reason = "cannot change during a run (it fixes the state layout)".to_string();
+            return Err(ParamError { name: "rearSuspension", value: f64::NAN, reason });
+        }
         self.ss = Self::model(&params)?;
         self.params = params;
         self.exact.clear();
@@ -85,24 +88,34 @@ impl Simulation {
     }
 
     /// Advances by h with inputs q(τ) = q0 + τ·slope.
-    pub fn step(&mut self, h: f64, q0: &Inputs, slope: &Inputs) {
+    /// A step that cannot be taken (its discretization overflows, or RK4 would need too many
+    /// sub-steps) is refused before the state changes; a state that is no longer finite after
+    /// it (inputs far beyond the linear range) is reported, never returned silently.
+    pub fn step(&mut self, h: f64, q0: &Inputs, slope: &Inputs) -> Result<(), String> {
         match self.params.integrator {
             Integrator::Exact => {
                 let exact = match self.exact.iter().position(|e| e.h == h) {
                     Some(i) => &self.exact[i],
                     None => {
+                        let step = ExactStep::new(&self.ss, h)
+                            .ok_or_else(|| format!("a step of {h} s overflows the exact discretization"))?;
                         if self.exact.len() == CACHED_STEP_SIZES {
                             self.exact.remove(0);
                         }
-                        self.exact.push(Arc::new(ExactStep::new(&self.ss, h)));
+                        self.exact.push(Arc::new(step));
                         self.exact.last().unwrap()
                     }
                 };
                 exact.advance(&mut self.x, &mut self.scratch, q0, slope);
             }
             Integrator::Rk4 => {
+                rk4::check_substeps(h, self.params.rk4_step)?;
                 rk4::advance(&self.ss, &mut self.x, h, self.params.rk4_step, q0, slope, &mut self.stages)
             }
+        }
+        match self.x.iter().sum::<f64>().is_finite() {
+            true => Ok(()),
+            false => Err("the state is no longer finite: the inputs are far beyond the model's linear range".into()),
         }
     }
 
@@ -154,7 +167,7 @@ mod tests {
         let mut sim = Simulation::at_equilibrium(params, &road(0.0)).unwrap();
         let mut t = 0.0;
         for &h in steps {
-            sim.step(h, &road(t), &Inputs::zeros());
+            sim.step(h, &road(t), &Inputs::zeros()).unwrap();
             t += h;
         }
         sim.state().clone()
@@ -171,9 +184,9 @@ mod tests {
             let sim0 = Simulation::at_equilibrium(p, &Inputs::zeros()).unwrap();
             let q = Inputs::from_column_slice(&[0.01, 0.0, -0.02, 0.005]);
             let (mut one, mut two) = (sim0.clone(), sim0);
-            one.step(0.01, &q, &Inputs::zeros());
-            two.step(0.005, &q, &Inputs::zeros());
-            two.step(0.005, &q, &Inputs::zeros());
+            one.step(0.01, &q, &Inputs::zeros()).unwrap();
+            two.step(0.005, &q, &Inputs::zeros()).unwrap();
+            two.step(0.005, &q, &Inputs::zeros()).unwrap();
             assert!(rel_diff(one.state(), two.state()) < 1e-12, "{rear:?}: {}", rel_diff(one.state(), two.state()));
         }
     }
@@ -183,11 +196,11 @@ mod tests {
         let sim0 = Simulation::at_equilibrium(Params::default(), &Inputs::zeros()).unwrap();
         let slope = Inputs::from_column_slice(&[0.5, -0.2, 0.1, 0.3]);
         let (mut foh, mut zoh) = (sim0.clone(), sim0);
-        foh.step(0.01, &Inputs::zeros(), &slope);
+        foh.step(0.01, &Inputs::zeros(), &slope).unwrap();
         let n = 2000;
         for k in 0..n {
             let mid = slope * ((k as f64 + 0.5) * 0.01 / n as f64);
-            zoh.step(0.01 / n as f64, &mid, &Inputs::zeros());
+            zoh.step(0.01 / n as f64, &mid, &Inputs::zeros()).unwrap();
         }
         assert!(rel_diff(zoh.state(), foh.state()) < 1e-6, "{}", rel_diff(zoh.state(), foh.state()));
     }
@@ -213,7 +226,7 @@ mod tests {
         let mut sim = Simulation::at_equilibrium(Params::default(), &q).unwrap();
         let start = sim.state().clone();
         for _ in 0..3600 {
-            sim.step(1.0, &q, &Inputs::zeros());
+            sim.step(1.0, &q, &Inputs::zeros()).unwrap();
         }
         // Only rounding may move it: the conserved pneumatic mode must not let the state wander.
         let drift = (sim.state() - &start).amax() / start.amax();
@@ -224,12 +237,12 @@ mod tests {
     fn retuning_rf_keeps_the_state_and_changes_the_response() {
         let q = Inputs::from_column_slice(&[0.01, 0.0, 0.0, 0.0]);
         let mut a = Simulation::at_equilibrium(Params::default(), &Inputs::zeros()).unwrap();
-        a.step(0.1, &q, &Inputs::zeros());
+        a.step(0.1, &q, &Inputs::zeros()).unwrap();
         let mut b = a.clone();
         b.retune(Params { rf: 8e6, ..Params::default() }).unwrap();
         assert_eq!(a.state(), b.state());
-        a.step(0.1, &q, &Inputs::zeros());
-        b.step(0.1, &q, &Inputs::zeros());
+        a.step(0.1, &q, &Inputs::zeros()).unwrap();
+        b.step(0.1, &q, &Inputs::zeros()).unwrap();
         assert!(rel_diff(a.state(), b.state()) > 1e-3);
     }
 
@@ -243,7 +256,7 @@ mod tests {
             let next = (k + 1) as f64 * h;
             let step = next - t;
             let newest = sim.exact.last().map(Arc::as_ptr);
-            sim.step(step, &road(t), &Inputs::zeros());
+            sim.step(step, &road(t), &Inputs::zeros()).unwrap();
             builds += usize::from(sim.exact.last().map(Arc::as_ptr) != newest);
             if !sizes.contains(&step) {
                 sizes.push(step);

@@ -242,6 +242,10 @@ impl Model for VehicleCargo {
         Ok(())
     }
 
+    fn is_running(&self) -> bool {
+        self.running
+    }
+
     fn exit_initialization(&mut self) -> ModelResult<()> {
         self.simulation()?;
         self.running = true;
@@ -253,8 +257,7 @@ impl Model for VehicleCargo {
         self.outputs_valid = false;
         self.locals_valid = false;
         self.slopes = Inputs::zeros();
-        self.simulation()?.step(h, &q, &slopes);
-        Ok(())
+        self.simulation()?.step(h, &q, &slopes)
     }
 
     fn set_input_derivative(&mut self, vr: u32, value: f64) -> ModelResult<()> {
@@ -344,7 +347,7 @@ impl Model for VehicleCargo {
         let running = input.u8()? != 0;
         if input.u8()? != 0 {
             let x = input.f64s()?;
-            m.simulation()?.set_state(&x)?;
+            m.simulation()?.set_state(finite(&x)?)?;
         }
         m.running = running;
         Ok(m)
@@ -366,8 +369,17 @@ fn input_index(vr: u32) -> Option<usize> {
 
 fn four(values: &[f64]) -> ModelResult<Inputs> {
     match values.len() {
-        4 => Ok(Inputs::from_column_slice(values)),
+        4 => Ok(Inputs::from_column_slice(finite(values)?)),
         n => Err(format!("expected 4 input values in the state, found {n}")),
+    }
+}
+
+/// Refuses restored numbers that are not finite (a hostile or corrupted blob with a valid
+/// checksum must not make the model run on NaN).
+fn finite(values: &[f64]) -> ModelResult<&[f64]> {
+    match values.iter().all(|v| v.is_finite()) {
+        true => Ok(values),
+        false => Err("the serialized state holds numbers that are not finite".into()),
     }
 }
 

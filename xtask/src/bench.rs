@@ -315,7 +315,7 @@ fn model_step(road: &[[f64; 4]]) -> Result<Batch<'_>> {
     Ok(Box::new(move |n| {
         for _ in 0..n {
             let q = Inputs::from(road[k % road.len()]);
-            sim.step(STEP, &q, &Inputs::zeros());
+            sim.step(STEP, &q, &Inputs::zeros())?;
             black_box(sim.sprung_accelerations(&q, &Inputs::zeros()));
             k += 1;
         }
