@@ -5,6 +5,7 @@ use std::process::ExitCode;
 use xtask::{bench, bump, package, simulate, ssp, test_runner, win64};
 
 mod paper;
+mod sweep;
 
 const USAGE: &str = "\
 usage: cargo xtask <task>
@@ -20,7 +21,8 @@ tasks:
   bench      time a step of the packed FMU against its bare arithmetic (`cargo xtask bench --help`)
   paper      the paper's studies through the FMU: target/paper/, docs/validation.md (`--help`)
   ssp        run target/ssp/road_truck.ssp in fmpy and libcosim, print its RMS table (`--help`)
-  bump       the speed-bump study: docs/bump.md, docs/figures/bump_*.png (`--help`)";
+  bump       the speed-bump study: docs/bump.md, docs/figures/bump_*.png (`--help`)
+  sweep      a parameter sweep of a TOML config on Dask: target/sweeps/<name>/ (`--help`)";
 
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -33,6 +35,7 @@ fn main() -> ExitCode {
         Some("paper") => paper::run(&args[1..]),
         Some("ssp") => ssp::run(&args[1..]),
         Some("bump") => bump::run(&args[1..]),
+        Some("sweep") => sweep::run(&args[1..]),
         Some("help" | "--help" | "-h") => {
             println!("{USAGE}");
             Ok(())

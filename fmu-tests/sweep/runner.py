@@ -1,0 +1,418 @@
+"""The worker side: one FMU instance per worker process, reused with fmi2Reset between runs.
+
+`FmuPlugin` (a Dask WorkerPlugin) carries the FMU archive itself, so a worker on another machine
+needs no copy of it: at setup it extracts the archive into the worker's local directory and
+instantiates it once (a worker that joins later or is restarted after a crash gets the same). A
+task, `run_task(settings, spec)`, finds the worker's runner and returns one result row.
+
+The stepping loop calls fmi2SetReal, fmi2DoStep and fmi2GetReal straight through ctypes, without
+fmpy's per-call argument conversion: the input rows and the output rows are addressed in place
+(byref with an offset into the numpy arrays), so a step costs three foreign calls and nothing
+else in Python.
+"""
+import collections
+import ctypes
+import functools
+import os
+import pathlib
+import shutil
+import signal
+import socket
+import tempfile
+import threading
+import time
+import zipfile
+
+import fmpy
+import numpy as np
+from fmpy import calloc, free
+from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
+                       fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
+from fmpy.logging import addLoggerProxy
+
+import road as road_module
+
+from .metrics import run_metrics
+
+INPUTS = ("q1", "q2", "q3", "q4")
+FMI2_WARNING = 1
+_PLUGINS = {}          # fmu sha256 -> the FmuPlugin set up in this worker process
+
+
+class RunError(RuntimeError):
+    """The FMU refused a call of this run (the message includes its log)."""
+
+
+class Runner:
+    """One instantiated FMU, run after run."""
+
+    def __init__(self, unzipdir, instance_name="sweep"):
+        self.unzipdir = str(unzipdir)
+        self.md = fmpy.read_model_description(self.unzipdir)
+        self.vars = {v.name: v for v in self.md.modelVariables}
+        self.vr = {n: v.valueReference for n, v in self.vars.items()}
+        self.instance_name = instance_name
+        self.log = collections.deque(maxlen=20)
+        self.slave = None
+        self.runs = 0            # runs on the current instance
+        self.instances = 0
+        self.busy = threading.Lock()   # held by a run: close() waits for it
+        self._instantiate()
+
+    # --- the instance ---------------------------------------------------------------------------
+
+    def _instantiate(self):
+        def logger(environment, instance, status, category, message):
+            self.log.append(message.decode("utf-8", "replace"))
+
+        self._logger = fmi2CallbackLoggerTYPE(logger)
+        self._callbacks = fmi2CallbackFunctions()
+        self._callbacks.logger = self._logger
+        self._callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+        self._callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+        addLoggerProxy(ctypes.byref(self._callbacks))
+        self.slave = FMU2Slave(guid=self.md.guid, unzipDirectory=self.unzipdir,
+                               modelIdentifier=self.md.coSimulation.modelIdentifier,
+                               instanceName=self.instance_name)
+        self.slave.instantiate(callbacks=self._callbacks)
+        # The same library handle, without fmpy's argtypes: arguments go in as prepared ctypes
+        # objects, which saves most of the per-call conversion.
+        raw = ctypes.CDLL(self.slave.dll._name, handle=self.slave.dll._handle)
+        self._set_real, self._do_step, self._get_real = raw.fmi2SetReal, raw.fmi2DoStep, raw.fmi2GetReal
+        for fn in (self._set_real, self._do_step, self._get_real):
+            fn.restype = ctypes.c_int
+        self.runs = 0
+        self.instances += 1
+
+    def close(self):
+        """Frees the instance (and unloads the library), after the run in progress if any."""
+        with self.busy:
+            if self.slave is not None:
+                try:
+                    self.slave.freeInstance()
+                finally:
+                    self.slave = None
+
+    def _fresh(self):
+        """A clean instance for the next run: fmi2Reset, or a new instance if reset fails."""
+        if self.runs:
+            try:
+                self.slave.reset()
+            except Exception:   # noqa: BLE001 - an instance that cannot reset is replaced
+                self.close()
+                self._instantiate()
+        self.log.clear()
+
+    def _fail(self, what, error=None):
+        log = " | ".join(self.log)
+        raise RunError(f"{what}{f': {error}' if error else ''}" + (f" (FMU log: {log})" if log else ""))
+
+    # --- values --------------------------------------------------------------------------------
+
+    def _set(self, name, value):
+        v = self.vars[name]
+        if v.type == "Enumeration":
+            if isinstance(value, str):
+                value = next(int(i.value) for i in v.declaredType.items if i.name == value)
+            self.slave.setInteger([v.valueReference], [int(value)])
+        elif v.type == "Integer":
+            self.slave.setInteger([v.valueReference], [int(value)])
+        elif v.type == "Boolean":
+            self.slave.setBoolean([v.valueReference], [bool(value)])
+        elif v.type == "String":
+            self.slave.setString([v.valueReference], [str(value)])
+        else:
+            self.slave.setReal([v.valueReference], [float(value)])
+
+    def _get(self, name):
+        v = self.vars[name]
+        if v.type == "Real":
+            return self.slave.getReal([v.valueReference])[0]
+        if v.type in ("Integer", "Enumeration"):
+            return self.slave.getInteger([v.valueReference])[0]
+        if v.type == "Boolean":
+            return self.slave.getBoolean([v.valueReference])[0]
+        return self.slave.getString([v.valueReference])[0]
+
+    # --- a run ---------------------------------------------------------------------------------
+
+    def simulate(self, params, calculated, u, step, outputs, inputs=INPUTS):
+        """(rows, copied, initial): rows[k] = outputs after step k, over which u[k] (the values
+        of `inputs`) is held; u[0] is also the input at initialization (so VehicleCargo starts
+        at equilibrium for it). copied holds the values that `calculated` ({parameter:
+        calculated parameter}) copied at initialization, initial the outputs after it.
+
+        The call sequence is that of fmpy.simulate_fmu and conftest.run_fmu, preceded by
+        fmi2Reset from the second run on."""
+        with self.busy:
+            if self.slave is None:
+                raise RunError("the instance was freed (the sweep's plugin was removed)")
+            return self._simulate(params, calculated, u, step, outputs, inputs)
+
+    def _simulate(self, params, calculated, u, step, outputs, inputs):
+        self._fresh()
+        u = np.ascontiguousarray(u, dtype=np.float64)
+        n, nin, nout = len(u), len(inputs), len(outputs)
+        assert u.shape[1] == nin
+        rows = np.empty((n, nout))
+        copied = {}
+        slave = self.slave
+        vr_in = (ctypes.c_uint * max(nin, 1))(*[self.vr[q] for q in inputs])
+        vr_out = (ctypes.c_uint * nout)(*[self.vr[o] for o in outputs])
+        try:
+            for name, value in params.items():
+                self._set(name, value)
+            slave.setupExperiment(startTime=0.0)
+            slave.enterInitializationMode()
+            for name, source in calculated.items():
+                copied[name] = self._get(source)
+                self._set(name, copied[name])
+            if nin:
+                slave.setReal(list(vr_in), [float(x) for x in u[0]])
+            slave.exitInitializationMode()
+            initial = np.array(slave.getReal(list(vr_out)))
+        except Exception as e:   # noqa: BLE001 - fmpy raises FMICallException or a plain Exception
+            self.runs += 1
+            self._fail("initialization failed", e)
+        self.runs += 1
+        component = ctypes.c_void_p(slave.component)
+        n_in, n_out = ctypes.c_size_t(nin), ctypes.c_size_t(nout)
+        h, no_prior = ctypes.c_double(step), ctypes.c_int(1)
+        out_base = ctypes.c_double.from_address(rows.ctypes.data)      # u and rows outlive the loop
+        in_stride, out_stride = nin * 8, nout * 8
+        set_real, do_step, get_real = self._set_real, self._do_step, self._get_real
+        byref, double = ctypes.byref, ctypes.c_double
+        t = 0.0
+        if nin:
+            in_base = ctypes.c_double.from_address(u.ctypes.data)
+            for k in range(n):
+                if (set_real(component, vr_in, n_in, byref(in_base, k * in_stride)) > FMI2_WARNING
+                        or do_step(component, double(t), h, no_prior) > FMI2_WARNING):
+                    self._fail(f"fmi2SetReal or fmi2DoStep failed at t = {t:.6g} s")
+                t += step
+                if get_real(component, vr_out, n_out, byref(out_base, k * out_stride)) > FMI2_WARNING:
+                    self._fail(f"fmi2GetReal failed at t = {t:.6g} s")
+        else:   # a source (RoadProfile): nothing to set
+            for k in range(n):
+                if do_step(component, double(t), h, no_prior) > FMI2_WARNING:
+                    self._fail(f"fmi2DoStep failed at t = {t:.6g} s")
+                t += step
+                if get_real(component, vr_out, n_out, byref(out_base, k * out_stride)) > FMI2_WARNING:
+                    self._fail(f"fmi2GetReal failed at t = {t:.6g} s")
+        slave.terminate()
+        return rows, copied, initial
+
+
+@functools.lru_cache(maxsize=4)
+def road_inputs(duration, step, speed, road_class, seed, wheelbase, coherence):
+    """The (N, 4) road of road.py; the same arguments give the same road (cached per process:
+    runs on one road differ only in parameters). Read-only."""
+    u = road_module.generate(duration, step, speed, road_class, seed, wheelbase=wheelbase, coherence=coherence)
+    u.setflags(write=False)
+    return u
+
+
+@functools.lru_cache(maxsize=4)
+def fmu_road_inputs(runner, n, step, start, outputs):
+    """The (N, 4) road of a road FMU (RoadProfile of an SSP system): its outputs at t_0 .. t_N-1,
+    each held over the vehicle's step k as libcosim holds a connection. `start` is a tuple of
+    (name, value) start values, `outputs` the road outputs in the vehicle's input order."""
+    rows, _, initial = runner.simulate(dict(start), {}, np.empty((n - 1, 0)), step, list(outputs), inputs=())
+    u = np.vstack([initial[None, :], rows])
+    u.setflags(write=False)
+    return u
+
+
+def road_fmu_start(system, spec):
+    """The road FMU's start values for a run: the system's bindings, then the [road] table's
+    class, seed, speed, wheelbase and coherence, then the run's prefixed parameters."""
+    road, r = system["road"], spec["road"]
+    start = dict(road["start"])
+    start.update({"road_class": "ABCDEFGH".index(r["class"]) + 1, "seed": r["seed"], "speed": r["speed"],
+                  "wheelbase": r["wheelbase"], "lr_correlation": float(system["coherence"] or 0.0)})
+    prefix = road["name"] + "."
+    start.update({k[len(prefix):]: v for k, v in spec["params"].items() if k.startswith(prefix)})
+    return tuple(sorted(start.items()))
+
+
+def vehicle_params(settings, spec):
+    """The vehicle's start values: a system's bindings first, then the run's own parameters."""
+    system = settings.get("system")
+    if not system:
+        return spec["params"]
+    params = dict(system["vehicle"]["start"])
+    params.update({k: v for k, v in spec["params"].items() if "." not in k})
+    return params
+
+
+def execute_run(runners, settings, spec):
+    """One run: its road, the FMU, the metrics; returns the result row (a flat dict). `runners`
+    has .vehicle() and, for a system, .road(): the Runners of this thread."""
+    began = time.perf_counter()
+    r = spec["road"]
+    step, warmup = settings["step"], settings["warmup"]
+    system = settings.get("system")
+    n = int(round((warmup + r["duration"]) / step))
+    error = y = None
+    try:
+        if system:
+            u = fmu_road_inputs(runners.road(), n, step, road_fmu_start(system, spec), tuple(system["road"]["outputs"]))
+        else:
+            u = road_inputs(warmup + r["duration"], step, r["speed"], r["class"], r["seed"], r["wheelbase"],
+                            settings["coherence"])
+    except RunError as e:
+        error, u = f"road: {e}", np.empty((0, 4))
+    road_done = time.perf_counter()
+    row = {"run_id": spec["run_id"], "case": spec["case"], "sample": spec["sample"],
+           "road_class": r["class"], "road_speed": r["speed"], "road_length": r["length"], "seed": r["seed"]}
+    row.update(spec["params"])
+    runner = runners.vehicle()
+    if error is None:
+        try:
+            y, copied, _ = runner.simulate(vehicle_params(settings, spec), spec["calculated"], u, step,
+                                           settings["outputs"])
+            row.update(copied)
+        except RunError as e:
+            error = str(e)
+    fmu_done = time.perf_counter()
+    if y is not None:
+        row.update(run_metrics(y[int(round(warmup / step)):], settings["outputs"], settings["metrics"], step))
+    done = time.perf_counter()
+    row.update({"steps": len(u), "wall_s": done - began, "road_s": road_done - began, "fmu_s": fmu_done - road_done,
+                "metrics_s": done - fmu_done, "worker": f"{socket.gethostname()}:{os.getpid()}",
+                "instance_run": runner.runs, "error": error})
+    return row
+
+
+class Runners:
+    """One Runner per FMU of an extracted archive (a .fmu, or an SSP's vehicle and road FMUs),
+    per thread, created by the thread's first use."""
+
+    def __init__(self, folder, layout=None):
+        self.folder = pathlib.Path(folder)
+        self.layout = layout
+        self.lock = threading.Lock()
+        self.by_thread = {}
+
+    @staticmethod
+    def extract(archive, folder, layout=None):
+        """Extracts a .fmu (layout None) or an SSP and its FMUs into folder/vehicle, folder/road."""
+        folder = pathlib.Path(folder)
+        if layout is None:
+            fmpy.extract(str(archive), str(folder / "vehicle"))
+            return
+        with zipfile.ZipFile(archive) as z:
+            for kind in ("vehicle", "road"):
+                target = folder / f"{kind}.fmu"
+                target.write_bytes(z.read(layout[kind]))
+                fmpy.extract(str(target), str(folder / kind))
+
+    def _get(self, kind):
+        key = (threading.get_ident(), kind)
+        with self.lock:
+            if key not in self.by_thread:
+                self.by_thread[key] = Runner(self.folder / kind,
+                                             instance_name=f"sweep-{kind}-{os.getpid()}-{len(self.by_thread)}")
+            return self.by_thread[key]
+
+    def vehicle(self):
+        return self._get("vehicle")
+
+    def road(self):
+        if self.layout is None:
+            raise RuntimeError("this archive is a single FMU: it has no road FMU")
+        return self._get("road")
+
+    def close(self):
+        with self.lock:
+            for runner in self.by_thread.values():
+                runner.close()
+            self.by_thread.clear()
+
+
+# --- Dask ----------------------------------------------------------------------------------------
+
+def plugin_name(fmu_sha256):
+    return f"sweep-fmu-{fmu_sha256[:16]}"
+
+
+try:
+    from distributed import WorkerPlugin
+except ImportError:   # the serial mode needs no Dask
+    WorkerPlugin = object
+
+
+class FmuPlugin(WorkerPlugin):
+    """Ships the archive (the FMU, or the SSP with its FMUs) to every worker, extracts it once
+    there and keeps the Runners (one FMU instance each) per worker thread."""
+
+    def __init__(self, archive_bytes, sha256, layout=None):
+        self.archive_bytes = archive_bytes
+        self.sha256 = sha256
+        self.layout = layout
+        self.name = plugin_name(sha256)
+        self.dir = None
+        self.runners = None
+
+    def __getstate__(self):
+        return {"archive_bytes": self.archive_bytes, "sha256": self.sha256, "layout": self.layout,
+                "name": self.name}
+
+    def __setstate__(self, state):
+        self.__dict__.update(state)
+        self.dir = self.runners = None
+
+    def setup(self, worker):
+        base = getattr(worker, "local_directory", None) or tempfile.gettempdir()
+        self.dir = tempfile.mkdtemp(prefix="sweep-fmu-", dir=base)
+        archive = pathlib.Path(self.dir) / "archive"
+        archive.write_bytes(self.archive_bytes)
+        Runners.extract(archive, self.dir, self.layout)
+        self.runners = Runners(self.dir, self.layout)
+        _PLUGINS[self.sha256] = self
+
+    def teardown(self, worker):
+        """Frees the instances and removes the files, in a thread of its own: a cancelled run may
+        still be stepping (Dask cannot stop a running task), and the worker's event loop must not
+        wait for it."""
+        _PLUGINS.pop(self.sha256, None)
+        runners, folder = self.runners, self.dir
+        if getattr(getattr(worker, "status", None), "name", "running") != "running":
+            folder = None    # the worker is closing: it removes its local directory itself
+
+        def close():
+            if runners is not None:
+                runners.close()
+            if folder:
+                shutil.rmtree(folder, ignore_errors=True)
+
+        threading.Thread(target=close, name=f"{self.name}-teardown", daemon=True).start()
+
+
+def _worker_runners(sha256):
+    plugin = _PLUGINS.get(sha256)
+    if plugin is None:
+        from distributed import get_worker
+        plugin = get_worker().plugins.get(plugin_name(sha256))
+        if plugin is None:
+            raise RuntimeError(f"this worker has no FMU {sha256[:16]}: the sweep's plugin is not registered")
+    return plugin.runners
+
+
+def _kill_once(fault):
+    """Fault injection for the tests: the first attempt of this run kills its worker process
+    (SIGKILL, as the OOM killer or a lost machine would), leaving its pid in the marker file."""
+    marker = pathlib.Path(fault["kill_once"])
+    try:
+        with open(marker, "x") as f:
+            f.write(str(os.getpid()))
+    except FileExistsError:
+        return
+    os.kill(os.getpid(), signal.SIGKILL)
+
+
+def run_task(settings, spec):
+    """The Dask task of one run."""
+    if spec.get("fault"):
+        _kill_once(spec["fault"])
+    return execute_run(_worker_runners(settings["fmu_sha256"]), settings, spec)
