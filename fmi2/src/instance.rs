@@ -103,11 +103,12 @@ impl<M: Model> Snapshot<M> {
     }
 }
 
-/// Relative tolerance when comparing the host's time with ours (both add up step sizes).
-const TIME_TOLERANCE: f64 = 1e-9;
-
-fn same_time(a: f64, b: f64) -> bool {
-    (a - b).abs() <= TIME_TOLERANCE * a.abs().max(b.abs()).max(1.0)
+/// Whether the host's time `a` is ours, `b`, "up to rounding" for a step of `h`: both add up
+/// step sizes (or count them in integer nanoseconds), which differ by a few ulps of the time,
+/// so the tolerance is a thousand ulps plus a billionth of the step, never seconds late in a
+/// long run.
+fn same_time(a: f64, b: f64, h: f64) -> bool {
+    (a - b).abs() <= 1024.0 * f64::EPSILON * a.abs().max(b.abs()) + 1e-9 * h
 }
 
 impl<M: Model> Instance<M> {
@@ -309,10 +310,10 @@ impl<M: Model> Instance<M> {
             if !(h.is_finite() && h > 0.0) {
                 return Err(format!("communicationStepSize = {h} must be finite and positive"));
             }
-            if !(t.is_finite() && same_time(t, i.time)) {
+            if !(t.is_finite() && same_time(t, i.time, h)) {
                 return Err(format!("currentCommunicationPoint = {t} is not the FMU's current time {}", i.time));
             }
-            if let Some(stop) = i.stop_time.filter(|&stop| t + h > stop && !same_time(t + h, stop)) {
+            if let Some(stop) = i.stop_time.filter(|&stop| t + h > stop && !same_time(t + h, stop, h)) {
                 return Err(format!("a step from {t} by {h} would pass the stop time {stop}"));
             }
             i.model.do_step(h)?;

@@ -6,6 +6,10 @@
 use super::state_space::{is_zero, matvec, Inputs, StateSpace};
 use nalgebra::{DMatrix, DVector};
 
+/// The largest ‖h·M‖ (Frobenius) a discretization is computed for: about 2e6 s at the paper's
+/// parameters, and far below where the exponential's norm estimates overflow.
+const MAX_SCALED_NORM: f64 = 1e10;
+
 #[derive(Clone, Debug)]
 pub struct ExactStep {
     pub h: f64,
@@ -15,7 +19,8 @@ pub struct ExactStep {
 
 impl ExactStep {
     /// exp(h·[[A, Bq, Bq̇], [0, 0, I], [0, 0, 0]]): the state, the input value and its slope.
-    /// None when the exponential is not finite (a step far beyond the model's time scales).
+    /// None for a step far beyond the model's time scales (beyond MAX_SCALED_NORM, or whose
+    /// exponential is not finite).
     pub fn new(ss: &StateSpace, h: f64) -> Option<Self> {
         let n = ss.states();
         let mut aug = DMatrix::zeros(n + 8, n + 8);
@@ -23,6 +28,12 @@ impl ExactStep {
         aug.view_mut((0, n), (n, 4)).copy_from(&ss.bq);
         aug.view_mut((0, n + 4), (n, 4)).copy_from(&ss.bqd);
         aug.view_mut((n, n + 4), (4, 4)).fill_with_identity();
+        // nalgebra's exponential estimates norms of (h·M)^8: far beyond the model's time scales
+        // they overflow and its scaling loop never ends. No step that long means anything here.
+        let scaled = h * aug.norm();
+        if !scaled.is_finite() || scaled > MAX_SCALED_NORM {
+            return None;
+        }
         let e = (aug * h).exp();
         let columns = e.rows(0, n).into_owned();
         columns.iter().all(|v| v.is_finite()).then_some(ExactStep { h, columns })

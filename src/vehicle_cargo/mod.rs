@@ -344,10 +344,20 @@ impl Model for VehicleCargo {
         m.set_integer(vr::INTEGRATOR, input.u8()? as i32)?;
         m.inputs = four(&input.f64s()?)?;
         m.slopes = four(&input.f64s()?)?;
+        for (&vr, &q) in INPUTS.iter().zip(m.inputs.iter()) {
+            if let Some((lo, hi)) = VARIABLES[vr as usize].range_violation(q) {
+                return Err(format!("the serialized state holds an input of {q} m, outside [{lo}, {hi}]"));
+            }
+        }
         let running = input.u8()? != 0;
         if input.u8()? != 0 {
             let x = input.f64s()?;
-            m.simulation()?.set_state(finite(&x)?)?;
+            if x.iter().any(|v| !v.is_finite() || v.abs() > MAX_STATE) {
+                return Err(format!(
+                    "the serialized state holds a state value beyond ±{MAX_STATE}: not a state of this model"
+                ));
+            }
+            m.simulation()?.set_state(&x)?;
         }
         m.running = running;
         Ok(m)
@@ -373,6 +383,10 @@ fn four(values: &[f64]) -> ModelResult<Inputs> {
         n => Err(format!("expected 4 input values in the state, found {n}")),
     }
 }
+
+/// The largest magnitude of a restored state value (m, rad, m/s, rad/s, MPa): inputs within
+/// ±10 m never take the linear model anywhere near it, and it keeps every output finite.
+const MAX_STATE: f64 = 1e3;
 
 /// Refuses restored numbers that are not finite (a hostile or corrupted blob with a valid
 /// checksum must not make the model run on NaN).
