@@ -1,7 +1,7 @@
 //! `cargo xtask test`: every check the project has, in order, stopping at the first failure:
 //! the cargo tests, packing the FMU, its win64 DLL under wine against its linux64 binary (when
 //! the cross toolchain and wine are installed), then the Python harness in fmu-tests/ against
-//! that FMU.
+//! that FMU, and last a 20-second run of each fuzz target (when cargo-fuzz is installed).
 
 use std::fs;
 use std::path::{Path, PathBuf};
@@ -20,6 +20,7 @@ pub fn run(args: &[String]) -> Result<()> {
     stage("win64 DLL under wine", || win64::wine_test(&fmu, requirement))?;
     let python = stage("Python environment", python_environment)?;
     stage("pytest fmu-tests", || pytest(&python, &fmu))?;
+    stage("fuzz smoke run", fuzz_smoke)?;
     println!("xtask test: all stages passed");
     Ok(())
 }
@@ -70,4 +71,55 @@ fn pytest(python: &Path, fmu: &Path) -> Result<()> {
         Some(PYTEST_NO_TESTS) => Err("pytest collected no tests in fmu-tests/".into()),
         _ => Err(format!("pytest failed ({status})").into()),
     }
+}
+
+/// The cargo-fuzz targets of fuzz/ (fuzz/README.md).
+const FUZZ_TARGETS: [&str; 3] = ["api_sequence", "deserialize", "parameters"];
+
+/// Seconds each fuzz target runs in `cargo xtask test`.
+const FUZZ_SMOKE_SECONDS: u32 = 20;
+
+/// A short run of each fuzz target (fuzz/README.md), seeded with fuzz/regressions/, when
+/// cargo-fuzz and the nightly toolchain are installed; skipped with a message when they are
+/// not (a clean CI machine has neither, and installing them costs minutes) or when
+/// XTASK_SKIP_FUZZ is set. Bugs already reported are tolerated (FUZZ_TOLERATE_KNOWN=1) so that
+/// the smoke run looks for new ones.
+fn fuzz_smoke() -> Result<()> {
+    if std::env::var_os("XTASK_SKIP_FUZZ").is_some_and(|v| v != "0") {
+        eprintln!("xtask: fuzz smoke run skipped (XTASK_SKIP_FUZZ is set)");
+        return Ok(());
+    }
+    let present = Command::new("cargo")
+        .args(["+nightly", "fuzz", "--version"])
+        .env_remove("RUSTUP_TOOLCHAIN")
+        .env_remove("CARGO")
+        .output()
+        .is_ok_and(|output| output.status.success());
+    if !present {
+        eprintln!(
+            "xtask: fuzz smoke run skipped: needs the nightly toolchain and cargo-fuzz \
+             (`rustup toolchain install nightly`, `cargo install cargo-fuzz`; see fuzz/README.md)"
+        );
+        return Ok(());
+    }
+    let fuzz = paths::workspace_root().join("fuzz");
+    for target in FUZZ_TARGETS {
+        let corpus = paths::target_dir().join("fuzz-smoke").join(target);
+        fs::create_dir_all(&corpus)?;
+        let regressions = fuzz.join("regressions").join(target);
+        let mut command = Command::new("cargo");
+        command
+            .args(["+nightly", "fuzz", "run", target])
+            .arg(&corpus)
+            .args(regressions.is_dir().then_some(&regressions))
+            .arg("--")
+            .arg(format!("-max_total_time={FUZZ_SMOKE_SECONDS}"))
+            .args(["-timeout=30", "-print_final_stats=1"])
+            .current_dir(&fuzz)
+            .env_remove("RUSTUP_TOOLCHAIN")
+            .env_remove("CARGO")
+            .env("FUZZ_TOLERATE_KNOWN", "1");
+        command::run(&mut command)?;
+    }
+    Ok(())
 }

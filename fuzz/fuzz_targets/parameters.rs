@@ -1,0 +1,140 @@
+//! Random parameter sets (every Real parameter, values inside and outside their ranges, both
+//! suspensions and integrators), then initialization and a bumpy road: either a clear error
+//! (fmi2Error, logged, naming the parameter for a refused value), or outputs that stay finite.
+//! With rk4 accepted, the response is also compared with the exact integrator's on the same
+//! parameters: an accepted rk4_step must not let a mode grow.
+#![no_main]
+
+use arbitrary::Arbitrary;
+use fuzz_harness::{api, real_parameters, vr, Fmu, Num, VARIABLES};
+use libfuzzer_sys::fuzz_target;
+use vehicle_cargo::fmi::types::Status;
+
+#[derive(Arbitrary, Debug)]
+enum Value {
+    /// A fraction of the declared range, linear or logarithmic (for ranges that allow it).
+    Inside(u16, bool),
+    /// A value at or just past an end of the range.
+    Edge(bool, u8),
+    Any(Num),
+}
+
+#[derive(Arbitrary, Debug)]
+struct Input {
+    values: Vec<(u8, Value)>,
+    suspension: u8,
+    integrator: u8,
+    /// Communication step: 10^(−6 + 6·k/255) s.
+    step: u8,
+    steps: u8,
+    bump: [i8; 4],
+}
+
+fn pick(min: f64, max: f64, v: &Value) -> f64 {
+    match *v {
+        Value::Inside(k, log) => {
+            let f = k as f64 / 65535.0;
+            if log && min > 0.0 {
+                (min.ln() + f * (max.ln() - min.ln())).exp()
+            } else {
+                min + f * (max - min)
+            }
+        }
+        Value::Edge(upper, k) => {
+            let end = if upper { max } else { min };
+            let nudge = [0.0, 1e-12, -1e-12, 1e-6, -1e-6, 0.5, -0.5][k as usize % 7];
+            end + nudge * end.abs().max(1.0)
+        }
+        Value::Any(n) => n.value(),
+    }
+}
+
+fuzz_target!(|input: Input| {
+    let params = real_parameters();
+    let mut set: Vec<(u32, f64)> = Vec::new();
+    for (i, v) in input.values.iter().take(64) {
+        let (vr, min, max) = params[*i as usize % params.len()];
+        set.push((vr, pick(min, max, v)));
+    }
+    let suspension = 1 + (input.suspension % 3) as i32 % 2 + if input.suspension == 255 { 5 } else { 0 };
+    let integrator = 1 + (input.integrator % 2) as i32;
+    let h = 10f64.powf(-6.0 + 6.0 * input.step as f64 / 255.0);
+    let steps = 1 + input.steps as usize % 64;
+    if integrator == 2 {
+        // Keep executions fast: at most 1e4 RK4 sub-steps per communication step.
+        let rk4 = set.iter().rev().find(|(v, _)| *v == vr("rk4_step")).map_or(0.0025, |p| p.1);
+        if rk4.is_nan() || rk4 <= 0.0 || h / rk4 > 1e4 {
+            return;
+        }
+    }
+    let bump = input.bump.map(|b| b as f64 * 1e-4);
+    let run = |integrator: i32| -> Option<Vec<f64>> {
+        let fmu = Fmu::new("parameters");
+        let mut accepted = true;
+        for &(vr, value) in &set {
+            let s = fmu.set_real(&[vr], &[value]);
+            let v = &VARIABLES[vr as usize];
+            let inside = value.is_finite() && v.range_violation(value).is_none();
+            assert_eq!(s == Status::Ok, inside, "{} = {value} inside its range: {inside}, status {s:?}", v.name);
+            if s != Status::Ok {
+                // The refusal names the parameter.
+                accepted = false;
+                break;
+            }
+        }
+        if !accepted {
+            return None;
+        }
+        let s = fmu.set_integer(&[vr("rearSuspension"), vr("integrator")], &[suspension, integrator]);
+        if s != Status::Ok {
+            assert!(suspension > 2, "a valid enumeration value was refused");
+            return None;
+        }
+        // SAFETY: a live component.
+        let s = unsafe {
+            fmu.check(api::fmi2SetupExperiment(fmu.c, 0, 0.0, 0.0, 0, 0.0), "fmi2SetupExperiment");
+            fmu.check(api::fmi2EnterInitializationMode(fmu.c), "fmi2EnterInitializationMode");
+            let s = api::fmi2ExitInitializationMode(fmu.c);
+            let errors: Vec<String> = fmu.sink.borrow().messages.iter().map(|m| m.1.clone()).collect();
+            if s == Status::Error {
+                // A clear error: it names a parameter.
+                let named =
+                    errors.iter().any(|m| VARIABLES.iter().any(|v| m.contains(&format!("parameter {}", v.name))));
+                assert!(named, "initialization refused without naming a parameter: {errors:?}");
+            }
+            fmu.check(s, "fmi2ExitInitializationMode")
+        };
+        if s != Status::Ok {
+            return None;
+        }
+        fmu.assert_observations_finite("initialized");
+        let mut peak = vec![0.0f64; 32];
+        let states: Vec<u32> = VARIABLES
+            .iter()
+            .filter(|v| v.name.ends_with("_z") || v.name.ends_with("_vel") || v.name.starts_with("p"))
+            .map(|v| v.vr)
+            .collect();
+        fmu.set_real(&[vr("q1"), vr("q2"), vr("q3"), vr("q4")], &bump);
+        for k in 0..steps {
+            assert_eq!(fmu.do_step(k as f64 * h, h), Status::Ok, "step {k} of {h}");
+            let (s, values) = fmu.get_real(&states);
+            assert_eq!(s, Status::Ok);
+            for (i, v) in values.iter().enumerate() {
+                assert!(v.is_finite(), "{} = {v} after step {k} of {h} s", VARIABLES[states[i] as usize].name);
+                if i < peak.len() {
+                    peak[i] = peak[i].max(v.abs());
+                }
+            }
+            fmu.assert_observations_finite("stepped");
+        }
+        Some(peak)
+    };
+    let Some(peak) = run(integrator) else { return };
+    if integrator == 2 {
+        let exact = run(1).expect("the exact integrator takes what rk4 takes");
+        let scale = exact.iter().cloned().fold(0.0, f64::max);
+        for (i, (r, e)) in peak.iter().zip(&exact).enumerate() {
+            assert!(*r <= 1e3 * e.max(1e-6 * scale) + 1e-12, "rk4 grew: state {i} peaks at {r}, exact at {e}");
+        }
+    }
+});
