@@ -590,10 +590,23 @@ impl Setup {
     }
 }
 
-/// Every function of the API that takes an instance (fmi2Instantiate creates one;
-/// fmi2GetTypesPlatform and fmi2GetVersion take none and are checked separately).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Function {
+/// Declares the `Function` enum and its `ALL` list from one list of names.
+macro_rules! functions {
+    ($($name:ident),* $(,)?) => {
+        /// Every function of the API that takes an instance (fmi2Instantiate creates one;
+        /// fmi2GetTypesPlatform and fmi2GetVersion take none and are checked separately).
+        #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+        enum Function {
+            $($name),*
+        }
+
+        impl Function {
+            const ALL: [Function; [$(Function::$name),*].len()] = [$(Function::$name),*];
+        }
+    };
+}
+
+functions!(
     SetDebugLogging,
     FreeInstance,
     SetupExperiment,
@@ -625,46 +638,9 @@ enum Function {
     GetIntegerStatus,
     GetBooleanStatus,
     GetStringStatus,
-}
+);
 
 impl Function {
-    const ALL: [Function; 31] = {
-        use Function::*;
-        [
-            SetDebugLogging,
-            FreeInstance,
-            SetupExperiment,
-            EnterInitializationMode,
-            ExitInitializationMode,
-            Terminate,
-            Reset,
-            GetReal,
-            GetInteger,
-            GetBoolean,
-            GetString,
-            SetReal,
-            SetInteger,
-            SetBoolean,
-            SetString,
-            GetFMUstate,
-            SetFMUstate,
-            FreeFMUstate,
-            SerializedFMUstateSize,
-            SerializeFMUstate,
-            DeSerializeFMUstate,
-            GetDirectionalDerivative,
-            SetRealInputDerivatives,
-            GetRealOutputDerivatives,
-            DoStep,
-            CancelStep,
-            GetStatus,
-            GetRealStatus,
-            GetIntegerStatus,
-            GetBooleanStatus,
-            GetStringStatus,
-        ]
-    };
-
     fn symbol(self) -> String {
         format!("fmi2{self:?}")
     }
