@@ -8,7 +8,7 @@
 #![no_main]
 
 use arbitrary::Arbitrary;
-use fuzz_harness::{api, observed, tolerate_known, vr, Fmu, Num, VARIABLES};
+use fuzz_harness::{api, observed, vr, Fmu, Num, VARIABLES};
 use libfuzzer_sys::fuzz_target;
 use std::ffi::{c_char, CString};
 use std::ptr;
@@ -350,10 +350,6 @@ fn run(fmu: &mut Fmu, other: &mut Fmu, op: Op) {
 
 /// One fmi2DoStep; after a successful one every observed value must be finite.
 fn step(fmu: &Fmu, t: f64, h: f64) -> vehicle_cargo::fmi::types::Status {
-    if tolerate_known() && h > 1e20 {
-        // K9: nalgebra's matrix exponential never returns for ‖A·h‖ around 1e40..1e55.
-        return vehicle_cargo::fmi::types::Status::Error;
-    }
     let s = fmu.do_step(t, h);
     if s == vehicle_cargo::fmi::types::Status::Ok {
         fmu.assert_observations_finite(&format!("after fmi2DoStep({t}, {h})"));

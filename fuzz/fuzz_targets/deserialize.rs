@@ -5,7 +5,7 @@
 //! every Real read with fmi2OK must be finite.
 #![no_main]
 
-use fuzz_harness::{api, tolerate_known, vr, Fmu};
+use fuzz_harness::{api, vr, Fmu};
 use libfuzzer_sys::fuzz_target;
 use std::ptr;
 use std::sync::OnceLock;
@@ -117,57 +117,7 @@ fuzz_target!(|data: &[u8]| {
     continue_from(&blob);
 });
 
-/// Where the payload starts: tag, format, GUID (with its length), payload length.
-fn payload_start() -> usize {
-    8 + 4 + 8 + vehicle_cargo::package::GUID.len() + 8
-}
-
-/// Known bugs of blobs with a valid checksum (README.md), skipped when tolerated.
-fn known(blob: &[u8]) -> bool {
-    if !tolerate_known() || blob.len() <= payload_start() + 8 {
-        return false;
-    }
-    let payload = &blob[payload_start()..blob.len() - 8];
-    // K8: a finite but huge state or input (1e307) is accepted, and the outputs overflow.
-    numbers(payload).is_some_and(|values| values.iter().any(|v| v.is_finite() && v.abs() > 1e250))
-}
-
-/// The time, stop time, inputs, slopes and states of a payload (the layout of fmi2's
-/// Snapshot and the model's serialize), or None where the layout does not fit.
-fn numbers(p: &[u8]) -> Option<Vec<f64>> {
-    let mut at = 0usize;
-    let mut take = |n: usize| -> Option<&[u8]> {
-        let s = p.get(at..at.checked_add(n)?)?;
-        at += n;
-        Some(s)
-    };
-    let f64_at = |b: &[u8]| f64::from_le_bytes(b.try_into().unwrap());
-    let mut out = Vec::new();
-    take(1)?;
-    out.push(f64_at(take(8)?));
-    take(1)?;
-    out.push(f64_at(take(8)?));
-    let n = u32::from_le_bytes(take(4)?.try_into().ok()?) as usize;
-    take(n.checked_mul(8)?)?;
-    take(2)?;
-    for _ in 0..2 {
-        let n = u32::from_le_bytes(take(4)?.try_into().ok()?) as usize;
-        let b = take(n.checked_mul(8)?)?;
-        out.extend(b.chunks(8).map(f64_at));
-    }
-    take(1)?;
-    if take(1)?[0] != 0 {
-        let n = u32::from_le_bytes(take(4)?.try_into().ok()?) as usize;
-        let b = take(n.checked_mul(8)?)?;
-        out.extend(b.chunks(8).map(f64_at));
-    }
-    Some(out)
-}
-
 fn continue_from(blob: &[u8]) {
-    if known(blob) {
-        return;
-    }
     let fmu = Fmu::new("deserialize %s%n");
     let mut state: FmuStatePtr = ptr::null_mut();
     // SAFETY: a live component, a buffer of the length given, a NULL state to fill.

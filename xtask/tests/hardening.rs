@@ -7,8 +7,7 @@
 //!
 //! The raw C entry points are resolved here (not through `xtask::host`, whose safe wrappers
 //! cannot pass a NULL array or a foreign pointer). Every bug these tests and the fuzzers found
-//! is listed in docs/robustness.md with the test that pins it; tests named `bug_*` pin the ones
-//! still open and fail until the fix lands.
+//! (K1–K9) is listed in docs/robustness.md with the test here that pins it.
 //!
 //! `HARDENING_LONG=1` runs the long versions (10,000 instantiate/free and 1,000 load/unload
 //! cycles, a one-hour run at the default step, the full parameter grid).
@@ -362,73 +361,89 @@ fn mentions_number(text: &str, value: f64) -> bool {
 // ---------------------------------------------------------------------------------------------
 // 1. Defensive API.
 
-/// Calls every function that takes a component on `c` with otherwise valid arguments; the
-/// statuses, by name (fmi2FreeInstance returns nothing and is left out).
-fn call_everything(api: Api, c: Component) -> Vec<(&'static str, c_int)> {
-    let vrs = [vr("q1"), vr("RF")];
+/// Calls every function that takes a component on `c`, in this order, with arguments that are
+/// valid for this FMU (so that a refusal is the component's or the state's doing), except
+/// those named in `skip`; the statuses, by name (fmi2FreeInstance returns nothing and is left
+/// out; a state that fmi2DeSerializeFMUstate makes is freed again).
+fn call_everything(api: Api, c: Component, skip: &[&str]) -> Vec<(&'static str, c_int)> {
+    let (vrs, ints_vrs) = ([vr("q1"), vr("RF")], [vr("rearSuspension"), vr("integrator")]);
+    let (unknown, known) = ([vr("floor_acc_z")], [vr("q1")]);
     let mut reals = [0.0; 2];
-    let mut ints = [0; 2];
+    let mut ints = [1; 2];
     let mut strings = [ptr::null::<c_char>(); 2];
     let orders = [1, 1];
     let category = c"logAll";
     let categories = [category.as_ptr()];
     let mut state: State = ptr::null_mut();
     let mut size = 0usize;
-    let bytes = [0u8; 16];
+    let mut bytes = vec![0u8; 4096];
     let mut status = 0;
     let mut real = 0.0;
+    let mut out = Vec::new();
+    macro_rules! call {
+        ($name:literal, $call:expr) => {
+            if !skip.contains(&$name) {
+                out.push(($name, $call));
+            }
+        };
+    }
     // SAFETY: every pointer is valid for its count; `c` is whatever the test passes.
     unsafe {
-        vec![
-            ("fmi2SetDebugLogging", (api.fmi2SetDebugLogging)(c, 1, 1, categories.as_ptr())),
-            ("fmi2SetupExperiment", (api.fmi2SetupExperiment)(c, 0, 0.0, 0.0, 0, 0.0)),
-            ("fmi2EnterInitializationMode", (api.fmi2EnterInitializationMode)(c)),
-            ("fmi2ExitInitializationMode", (api.fmi2ExitInitializationMode)(c)),
-            ("fmi2Terminate", (api.fmi2Terminate)(c)),
-            ("fmi2Reset", (api.fmi2Reset)(c)),
-            ("fmi2GetReal", (api.fmi2GetReal)(c, vrs.as_ptr(), 2, reals.as_mut_ptr())),
-            ("fmi2GetInteger", (api.fmi2GetInteger)(c, vrs.as_ptr(), 2, ints.as_mut_ptr())),
-            ("fmi2GetBoolean", (api.fmi2GetBoolean)(c, vrs.as_ptr(), 2, ints.as_mut_ptr())),
-            ("fmi2GetString", (api.fmi2GetString)(c, vrs.as_ptr(), 2, strings.as_mut_ptr())),
-            ("fmi2SetReal", (api.fmi2SetReal)(c, vrs.as_ptr(), 2, [0.0, 1e6].as_ptr())),
-            ("fmi2SetInteger", (api.fmi2SetInteger)(c, vrs.as_ptr(), 2, ints.as_ptr())),
-            ("fmi2SetBoolean", (api.fmi2SetBoolean)(c, vrs.as_ptr(), 2, ints.as_ptr())),
-            ("fmi2SetString", (api.fmi2SetString)(c, vrs.as_ptr(), 2, [category.as_ptr(); 2].as_ptr())),
-            ("fmi2GetFMUstate", (api.fmi2GetFMUstate)(c, &mut state)),
-            ("fmi2SetFMUstate", (api.fmi2SetFMUstate)(c, state)),
-            ("fmi2SerializedFMUstateSize", (api.fmi2SerializedFMUstateSize)(c, state, &mut size)),
-            ("fmi2SerializeFMUstate", (api.fmi2SerializeFMUstate)(c, state, [0u8; 4].as_mut_ptr(), 4)),
-            ("fmi2FreeFMUstate", (api.fmi2FreeFMUstate)(c, &mut state)),
-            ("fmi2DeSerializeFMUstate", (api.fmi2DeSerializeFMUstate)(c, bytes.as_ptr(), bytes.len(), &mut state)),
-            (
-                "fmi2GetDirectionalDerivative",
-                (api.fmi2GetDirectionalDerivative)(
-                    c,
-                    vrs.as_ptr(),
-                    1,
-                    vrs.as_ptr(),
-                    1,
-                    reals.as_ptr(),
-                    reals.as_mut_ptr(),
-                ),
-            ),
-            (
-                "fmi2SetRealInputDerivatives",
-                (api.fmi2SetRealInputDerivatives)(c, vrs.as_ptr(), 1, orders.as_ptr(), reals.as_ptr()),
-            ),
-            (
-                "fmi2GetRealOutputDerivatives",
-                (api.fmi2GetRealOutputDerivatives)(c, vrs.as_ptr(), 1, orders.as_ptr(), reals.as_mut_ptr()),
-            ),
-            ("fmi2DoStep", (api.fmi2DoStep)(c, 0.0, H, 1)),
-            ("fmi2CancelStep", (api.fmi2CancelStep)(c)),
-            ("fmi2GetStatus", (api.fmi2GetStatus)(c, 0, &mut status)),
-            ("fmi2GetRealStatus", (api.fmi2GetRealStatus)(c, 2, &mut real)),
-            ("fmi2GetIntegerStatus", (api.fmi2GetIntegerStatus)(c, 1, &mut status)),
-            ("fmi2GetBooleanStatus", (api.fmi2GetBooleanStatus)(c, 3, &mut status)),
-            ("fmi2GetStringStatus", (api.fmi2GetStringStatus)(c, 1, &mut strings[0])),
-        ]
+        call!("fmi2SetDebugLogging", (api.fmi2SetDebugLogging)(c, 1, 1, categories.as_ptr()));
+        call!("fmi2SetupExperiment", (api.fmi2SetupExperiment)(c, 0, 0.0, 0.0, 0, 0.0));
+        call!("fmi2EnterInitializationMode", (api.fmi2EnterInitializationMode)(c));
+        call!("fmi2ExitInitializationMode", (api.fmi2ExitInitializationMode)(c));
+        call!("fmi2Terminate", (api.fmi2Terminate)(c));
+        call!("fmi2Reset", (api.fmi2Reset)(c));
+        call!("fmi2GetReal", (api.fmi2GetReal)(c, vrs.as_ptr(), 2, reals.as_mut_ptr()));
+        call!("fmi2GetInteger", (api.fmi2GetInteger)(c, ints_vrs.as_ptr(), 2, ints.as_mut_ptr()));
+        // No Boolean or String variables: a call for none of them.
+        call!("fmi2GetBoolean", (api.fmi2GetBoolean)(c, vrs.as_ptr(), 0, ints.as_mut_ptr()));
+        call!("fmi2GetString", (api.fmi2GetString)(c, vrs.as_ptr(), 0, strings.as_mut_ptr()));
+        call!("fmi2SetReal", (api.fmi2SetReal)(c, vrs.as_ptr(), 2, [0.0, 1e6].as_ptr()));
+        call!("fmi2SetInteger", (api.fmi2SetInteger)(c, ints_vrs.as_ptr(), 2, [1, 1].as_ptr()));
+        call!("fmi2SetBoolean", (api.fmi2SetBoolean)(c, vrs.as_ptr(), 0, ints.as_ptr()));
+        call!("fmi2SetString", (api.fmi2SetString)(c, vrs.as_ptr(), 0, [category.as_ptr(); 2].as_ptr()));
+        call!("fmi2GetFMUstate", (api.fmi2GetFMUstate)(c, &mut state));
+        call!("fmi2SetFMUstate", (api.fmi2SetFMUstate)(c, state));
+        call!("fmi2SerializedFMUstateSize", (api.fmi2SerializedFMUstateSize)(c, state, &mut size));
+        let n = if size > 0 && size <= bytes.len() { size } else { 4 };
+        call!("fmi2SerializeFMUstate", (api.fmi2SerializeFMUstate)(c, state, bytes.as_mut_ptr(), n));
+        call!("fmi2FreeFMUstate", (api.fmi2FreeFMUstate)(c, &mut state));
+        let mut made: State = ptr::null_mut();
+        call!("fmi2DeSerializeFMUstate", (api.fmi2DeSerializeFMUstate)(c, bytes.as_ptr(), n, &mut made));
+        if !made.is_null() {
+            let _ = (api.fmi2FreeFMUstate)(c, &mut made);
+        }
+        call!(
+            "fmi2GetDirectionalDerivative",
+            (api.fmi2GetDirectionalDerivative)(
+                c,
+                unknown.as_ptr(),
+                1,
+                known.as_ptr(),
+                1,
+                [1.0].as_ptr(),
+                reals.as_mut_ptr()
+            )
+        );
+        call!(
+            "fmi2SetRealInputDerivatives",
+            (api.fmi2SetRealInputDerivatives)(c, known.as_ptr(), 1, orders.as_ptr(), reals.as_ptr())
+        );
+        call!(
+            "fmi2GetRealOutputDerivatives",
+            (api.fmi2GetRealOutputDerivatives)(c, unknown.as_ptr(), 1, orders.as_ptr(), reals.as_mut_ptr())
+        );
+        call!("fmi2DoStep", (api.fmi2DoStep)(c, 0.0, H, 1));
+        call!("fmi2CancelStep", (api.fmi2CancelStep)(c));
+        call!("fmi2GetStatus", (api.fmi2GetStatus)(c, 0, &mut status));
+        call!("fmi2GetRealStatus", (api.fmi2GetRealStatus)(c, 2, &mut real));
+        call!("fmi2GetIntegerStatus", (api.fmi2GetIntegerStatus)(c, 1, &mut status));
+        call!("fmi2GetBooleanStatus", (api.fmi2GetBooleanStatus)(c, 3, &mut status));
+        call!("fmi2GetStringStatus", (api.fmi2GetStringStatus)(c, 1, &mut strings[0]));
     }
+    out
 }
 
 #[test]
@@ -439,7 +454,7 @@ fn a_null_component_is_refused_by_every_function() {
         assert_eq!(CStr::from_ptr((api.fmi2GetTypesPlatform)()), c"default");
         assert_eq!(CStr::from_ptr((api.fmi2GetVersion)()), c"2.0");
     }
-    let statuses = call_everything(api, ptr::null_mut());
+    let statuses = call_everything(api, ptr::null_mut(), &[]);
     assert_eq!(statuses.len(), 30);
     for (name, status) in statuses {
         assert_eq!(status, ERROR, "{name}(NULL)");
@@ -457,7 +472,7 @@ fn a_foreign_component_is_refused_and_left_untouched() {
         let block = vec![fill; 4096].into_boxed_slice();
         let before = block.clone();
         let c = block.as_ptr() as Component;
-        for (name, status) in call_everything(api, c) {
+        for (name, status) in call_everything(api, c, &[]) {
             assert_eq!(status, ERROR, "{name} on a block of {fill:#x}");
         }
         // SAFETY: a block that is no instance: fmi2FreeInstance must recognise and ignore it.
@@ -873,7 +888,7 @@ fn empty_truncated_corrupted_and_foreign_states_are_refused() {
 }
 
 /// A blob with a valid checksum (hostile, or written by a buggy host) whose numbers are not
-/// finite: the FMU must refuse it, not run on NaN.
+/// finite (K5): the FMU must refuse it, not run on NaN.
 #[test]
 fn a_hostile_state_with_non_finite_numbers_is_refused() {
     let bytes = running_blob(1);
@@ -907,7 +922,8 @@ fn a_hostile_state_with_non_finite_numbers_is_refused() {
 }
 
 /// A blob whose state-machine state is one fmi2GetFMUstate can never have saved (fatal, or
-/// stepFailed which this FMU never enters), or that contradicts the model's phase: refused.
+/// stepFailed which this FMU never enters: K4), or that contradicts the model's phase (K6):
+/// refused.
 #[test]
 fn a_hostile_state_with_an_impossible_phase_is_refused() {
     let bytes = running_blob(1);
@@ -1008,28 +1024,32 @@ fn after_an_error_only_getters_reset_and_states_work() {
     let before = fmu.reals(&observed());
     fmu.assert_refused(fmu.set_real(&[vr("q1")], &[f64::NAN]), &["q1"]);
     let api = fmu.api;
+    // In the error state, every function but fmi2Reset, one after the other.
     let allowed = [
         "fmi2SetDebugLogging",
         "fmi2GetReal",
+        "fmi2GetInteger",
+        "fmi2GetBoolean",
+        "fmi2GetString",
         "fmi2GetFMUstate",
         "fmi2SetFMUstate",
         "fmi2SerializedFMUstateSize",
+        "fmi2SerializeFMUstate",
         "fmi2FreeFMUstate",
+        "fmi2DeSerializeFMUstate",
         "fmi2GetRealOutputDerivatives",
         "fmi2GetDirectionalDerivative",
     ];
-    // In the error state, one call after the other (the getters' values are checked below).
-    for (name, status) in call_everything(api, fmu.c) {
-        if name == "fmi2Reset" {
-            assert_eq!(status, OK);
-            break;
-        }
+    let statuses = call_everything(api, fmu.c, &["fmi2Reset"]);
+    assert_eq!(statuses.len(), 29);
+    for (name, status) in statuses {
         if allowed.contains(&name) {
-            assert_ne!(status, ERROR, "{name} refused after an error: {:#?}", fmu.log());
+            assert_eq!(status, OK, "{name} refused after an error: {:#?}", fmu.log());
         } else {
             assert_eq!(status, ERROR, "{name} accepted after an error");
         }
     }
+    assert_eq!(fmu.reals(&observed()), before, "the calls after the error changed what the getters read");
     let fmu = Fmu::new("after error");
     fmu.initialize(road(0.0));
     for k in 0..4 {
@@ -1050,7 +1070,7 @@ fn after_an_error_only_getters_reset_and_states_work() {
     assert_eq!(fmu.do_step(0.0, H), OK);
 }
 
-/// A call that sets several values is all or nothing: when one is refused, none is applied.
+/// A call that sets several values is all or nothing (K6b): when one is refused, none is applied.
 #[test]
 fn a_refused_tunable_value_leaves_the_other_values_of_the_call_unapplied() {
     let fmu = Fmu::new("all or nothing");
@@ -1543,7 +1563,7 @@ fn rk4_just_inside_its_limit_stays_bounded_for_any_communication_step() {
     }
 }
 
-/// Parameters inside their declared ranges that leave the rear air springs with no static
+/// Parameters inside their declared ranges (K2) that leave the rear air springs with no static
 /// stiffness (ν = 0 and α = 0: KV12 + KA = 0): the body has no static equilibrium. The FMU
 /// must refuse them with a message naming the parameters, not panic in the Cholesky solve.
 #[test]
@@ -1556,8 +1576,8 @@ fn air_springs_without_static_stiffness_are_refused_not_a_panic() {
     fmu.assert_refused(status, &["fmi2ExitInitializationMode", "nu"]);
 }
 
-/// A finite input near the top of the f64 range: the static equilibrium (tyre force Kt·q)
-/// overflows, and fmi2GetReal returns inf or NaN with fmi2OK. Found by the api_sequence
+/// A finite input near the top of the f64 range (K1): the static equilibrium (tyre force Kt·q)
+/// overflowed, and fmi2GetReal returned inf or NaN with fmi2OK. Found by the api_sequence
 /// fuzzer (fuzz/regressions/api_sequence/huge-input.input).
 #[test]
 fn a_huge_finite_input_is_refused_or_stays_finite() {
@@ -1578,8 +1598,8 @@ fn a_huge_finite_input_is_refused_or_stays_finite() {
     );
 }
 
-/// A huge communication step with the exact integrator: the matrix exponential overflows and
-/// the state becomes NaN, reported with fmi2OK.
+/// A huge communication step with the exact integrator (K3): the matrix exponential overflowed
+/// and the state became NaN, reported with fmi2OK.
 #[test]
 fn a_huge_exact_step_is_refused_or_stays_finite() {
     for h in [1e100, 1e300] {
@@ -1592,9 +1612,9 @@ fn a_huge_exact_step_is_refused_or_stays_finite() {
     }
 }
 
-/// A huge communication step with rk4: the number of sub-steps, h/rk4_step, is not bounded,
-/// and `as usize` saturates, so fmi2DoStep(0, 1e300) never returns. It must return (an error,
-/// or a result) in reasonable time.
+/// A huge communication step with rk4 (K3): the number of sub-steps, h/rk4_step, was not
+/// bounded, and `as usize` saturates, so fmi2DoStep(0, 1e300) never returned. It must return
+/// (an error, or a result) in reasonable time.
 #[test]
 fn a_huge_rk4_step_returns() {
     let (done, wait) = std::sync::mpsc::channel();
@@ -1611,11 +1631,11 @@ fn a_huge_rk4_step_returns() {
     assert!(status.is_ok(), "fmi2DoStep(0, 1e300) with rk4 has not returned after 10 s (h/rk4_step = 4e302 sub-steps)");
 }
 
-/// fmi2DoStep's time must be the FMU's own "up to rounding"; the check's tolerance is
-/// 1e-9 relative to the time, so at t = 1e9 s a time half a second off is taken (and the FMU
-/// jumps to it). Rounding of t + h is a few ulp (1e-7 s at 1e9 s), not 0.5 s.
+/// fmi2DoStep's time must be the FMU's own "up to rounding" (K7): the tolerance was 1e-9
+/// relative to the time, so at t = 1e9 s a time half a second off was taken (and the FMU
+/// jumped to it). Rounding of t + h is a few ulp (1e-7 s at 1e9 s), not 0.5 s.
 #[test]
-fn bug_a_time_half_a_second_off_is_accepted_late_in_a_long_run() {
+fn a_time_half_a_second_off_is_refused_late_in_a_long_run() {
     let fmu = Fmu::new("late");
     // SAFETY: a live component.
     unsafe {
@@ -1628,12 +1648,12 @@ fn bug_a_time_half_a_second_off_is_accepted_late_in_a_long_run() {
     assert_eq!(status, ERROR, "a time 0.5 s off the FMU's {} was accepted", 1e9 + H);
 }
 
-/// A serialized state with a valid checksum whose numbers are finite but absurd: a state of
-/// 1.2e307 (found by the deserialize fuzzer: fuzz/regressions/deserialize/inf-in-state.state),
-/// or an input far outside its declared ±10 m. Accepted, the outputs overflow to inf and are
-/// read with fmi2OK; the FMU must refuse them (or keep every value finite).
+/// A serialized state with a valid checksum whose numbers are finite but absurd (K8): a state
+/// of 1.2e307 (found by the deserialize fuzzer: fuzz/regressions/deserialize/inf-in-state.state),
+/// or an input far outside its declared ±10 m. Accepted, the outputs overflowed to inf and
+/// were read with fmi2OK; the FMU must refuse them (or keep every value finite).
 #[test]
-fn bug_a_hostile_state_with_huge_finite_numbers_is_refused() {
+fn a_hostile_state_with_huge_finite_numbers_is_refused() {
     let bytes = running_blob(1);
     let blob = Blob::parse(&bytes);
     let l = layout(&blob.payload);
@@ -1660,11 +1680,11 @@ fn bug_a_hostile_state_with_huge_finite_numbers_is_refused() {
 
 /// fmi2DoStep with the exact integrator and a huge step (1e40 s; found by the api_sequence
 /// fuzzer with 4e54 s: fuzz/regressions/api_sequence/exact-step-1e54-hangs.input) never
-/// returns: nalgebra's `exp` takes its scaling exponent from a norm estimate of (h·A)^8 that
-/// overflows to inf, `inf as u64` is u64::MAX, and it then squares the matrix u64::MAX times.
-/// The step must be refused (or done) in reasonable time.
+/// returned (K9): nalgebra's `exp` takes its scaling exponent from a norm estimate of (h·A)^8
+/// that overflows to inf, `inf as u64` is u64::MAX, and it then squares the matrix u64::MAX
+/// times. The step must be refused (or done) in reasonable time.
 #[test]
-fn bug_a_huge_exact_step_returns() {
+fn a_huge_exact_step_returns() {
     let mut hung = Vec::new();
     for h in [1e40, 4e54] {
         let (done, wait) = std::sync::mpsc::channel();
