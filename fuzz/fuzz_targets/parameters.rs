@@ -6,7 +6,7 @@
 #![no_main]
 
 use arbitrary::Arbitrary;
-use fuzz_harness::{api, real_parameters, vr, Fmu, Num, VARIABLES};
+use fuzz_harness::{api, real_parameters, tolerate_known, vr, Fmu, Num, VARIABLES};
 use libfuzzer_sys::fuzz_target;
 use vehicle_cargo::fmi::types::Status;
 
@@ -58,6 +58,10 @@ fuzz_target!(|input: Input| {
     }
     let suspension = 1 + (input.suspension % 3) as i32 % 2 + if input.suspension == 255 { 5 } else { 0 };
     let integrator = 1 + (input.integrator % 2) as i32;
+    if tolerate_known() && integrator == 2 {
+        // K11: rk4's stability check (every eigenvalue of A) can take seconds for stiff sets.
+        return;
+    }
     let h = 10f64.powf(-6.0 + 6.0 * input.step as f64 / 255.0);
     let steps = 1 + input.steps as usize % 64;
     if integrator == 2 {

@@ -10,9 +10,14 @@ fn amplification(z: Complex<f64>) -> f64 {
     (1.0 + z * (1.0 + z * (0.5 + z * (1.0 / 6.0 + z / 24.0)))).norm()
 }
 
-/// The largest step for which every mode of the model stays inside RK4's stability region.
-pub fn stable_step_limit(ss: &StateSpace) -> f64 {
-    let eigenvalues = ss.a.complex_eigenvalues();
+/// The largest step for which every mode of the model stays inside RK4's stability region, or
+/// None when the eigenvalues cannot be found. A is balanced first (a diagonal similarity: the
+/// same eigenvalues) and the Schur iteration is bounded: unbalanced stiff sets took seconds.
+pub fn stable_step_limit(ss: &StateSpace) -> Option<f64> {
+    let mut a = ss.a.clone();
+    nalgebra::linalg::balancing::balance_parlett_reinsch(&mut a);
+    let n = a.nrows();
+    let eigenvalues = nalgebra::linalg::Schur::try_new(a, f64::EPSILON, 30 * n)?.complex_eigenvalues();
     let mut limit = f64::INFINITY;
     for &lambda in eigenvalues.iter().filter(|l| l.norm() > 1e-9) {
         // The region is star-shaped about 0 and reaches |z| ≈ 2.8: bisect along the ray.
@@ -27,12 +32,19 @@ pub fn stable_step_limit(ss: &StateSpace) -> f64 {
         }
         limit = limit.min(stable);
     }
-    limit
+    Some(limit)
 }
 
 /// Refuses an `rk4_step` that would let a mode of the model grow.
 pub fn check_stability(ss: &StateSpace, max_step: f64) -> Result<(), ParamError> {
-    let limit = stable_step_limit(ss);
+    let Some(limit) = stable_step_limit(ss) else {
+        return Err(ParamError {
+            name: "integrator",
+            value: 2.0,
+            reason: "rk4: the stability limit cannot be determined for this parameter set; use integrator = exact"
+                .into(),
+        });
+    };
     if max_step <= limit {
         return Ok(());
     }
@@ -116,7 +128,7 @@ mod tests {
     #[test]
     fn the_papers_step_is_stable_for_the_papers_truck() {
         let ss = StateSpace::new(&Params::default());
-        let limit = stable_step_limit(&ss);
+        let limit = stable_step_limit(&ss).unwrap();
         assert!(limit > 0.0025, "{limit}");
         check_stability(&ss, 0.0025).unwrap();
     }
@@ -128,7 +140,7 @@ mod tests {
         let ss = StateSpace::new(&p);
         let e = check_stability(&ss, p.rk4_step).unwrap_err();
         assert_eq!(e.name, "rk4_step");
-        let limit = stable_step_limit(&ss);
+        let limit = stable_step_limit(&ss).unwrap();
         // Just inside the limit the integration does not grow; just outside it does.
         for (step, grows) in [(0.95 * limit, false), (1.05 * limit, true)] {
             let mut x = ss.equilibrium(&Inputs::from_element(0.0));

@@ -290,19 +290,29 @@ impl Model for VehicleCargo {
         }
         probe.invalidate();
         let base = probe.observe()?.to_vec();
+        // Probe with the seed scaled to unit size and scale the answer back: linear, and a
+        // seed of any finite size cannot overflow the probe.
+        let scale = dv_known.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        if scale == 0.0 {
+            return Ok(vec![0.0; unknowns.len()]);
+        }
         for (&vr, &dv) in knowns.iter().zip(dv_known) {
             let i = input_index(vr).ok_or_else(|| format!("value reference {vr} is not an input"))?;
-            probe.inputs[i] += dv;
+            probe.inputs[i] += dv / scale;
         }
         probe.invalidate();
         let moved = probe.observe()?;
-        Ok(unknowns
+        let derivatives: Vec<f64> = unknowns
             .iter()
             .map(|&vr| match VARIABLES[vr as usize].causality {
                 Causality::CalculatedParameter => 0.0,
-                _ => moved[vr as usize] - base[vr as usize],
+                _ => (moved[vr as usize] - base[vr as usize]) * scale,
             })
-            .collect())
+            .collect();
+        match derivatives.iter().all(|d| d.is_finite()) {
+            true => Ok(derivatives),
+            false => Err("the directional derivative overflows for this seed".into()),
+        }
     }
 
     fn serialize(&self, out: &mut Writer) {

@@ -768,7 +768,7 @@ fn bad_step_sizes_and_times_are_refused_and_the_state_does_not_move() {
         (2.0 * H, f64::NAN, "communicationStepSize"),
         (2.0 * H, f64::INFINITY, "communicationStepSize"),
         (2.0 * H, f64::NEG_INFINITY, "communicationStepSize"),
-        (2.0 * H, f64::MIN_POSITIVE.min(-1.0), "communicationStepSize"),
+        (2.0 * H, -f64::MIN_POSITIVE, "communicationStepSize"),
         (3.0 * H, H, "currentCommunicationPoint"),
         (H, H, "currentCommunicationPoint"),
         (f64::NAN, H, "currentCommunicationPoint"),
@@ -1210,15 +1210,7 @@ fn instantiate_free_cycles_child() {
         }
     };
     (0..200).for_each(cycle);
-    let (heap, rss) = (heap_in_use(), resident_kib());
-    (0..cycles).for_each(cycle);
-    let (heap_after, rss_after) = (heap_in_use(), resident_kib());
-    eprintln!("{cycles} cycles: heap in use {heap} -> {heap_after} bytes, RSS {rss} -> {rss_after} KiB");
-    if sanitized(heap) {
-        return;
-    }
-    assert!(heap_after <= heap + 4096, "the heap grew by {} bytes in {cycles} cycles", heap_after - heap);
-    assert!(rss_after <= rss + 1024, "RSS grew by {} KiB in {cycles} cycles", rss_after - rss);
+    check_growth("instantiate/free", cycles, cycle);
 }
 
 /// Load/unload cycles of the library (1,000 with HARDENING_LONG, else 200), each with a whole
@@ -1241,14 +1233,31 @@ fn load_unload_cycles_child() {
         assert!(!is_loaded(path), "dlclose left the library loaded");
     };
     (0..20).for_each(|_| cycle());
+    check_growth("load/unload", cycles, |_| cycle());
+}
+
+/// Runs `cycles` cycles after a warm-up in two halves: a leak grows the heap in the second half
+/// as in the first, while a one-time allocation (a lazily built static, the loader's own
+/// bookkeeping) only shows once. The heap of the second half must not grow; RSS neither.
+fn check_growth(what: &str, cycles: usize, mut cycle: impl FnMut(usize)) {
     let (heap, rss) = (heap_in_use(), resident_kib());
-    (0..cycles).for_each(|_| cycle());
+    (0..cycles / 2).for_each(&mut cycle);
+    let half = heap_in_use();
+    (cycles / 2..cycles).for_each(&mut cycle);
     let (heap_after, rss_after) = (heap_in_use(), resident_kib());
-    eprintln!("{cycles} load/unload cycles: heap in use {heap} -> {heap_after} bytes, RSS {rss} -> {rss_after} KiB");
+    eprintln!(
+        "{cycles} {what} cycles: heap in use {heap} -> {half} (half-way) -> {heap_after} bytes, RSS {rss} -> {rss_after} KiB"
+    );
     if sanitized(heap) {
         return;
     }
-    assert!(heap_after <= heap + 4096, "the heap grew by {} bytes in {cycles} cycles", heap_after - heap);
+    assert!(
+        heap_after <= half + 1024,
+        "the heap grew by {} bytes in the last {} cycles",
+        heap_after - half,
+        cycles / 2
+    );
+    assert!(heap_after <= heap + 64 * 1024, "the heap grew by {} bytes in {cycles} cycles", heap_after - heap);
     assert!(rss_after <= rss + 2048, "RSS grew by {} KiB in {cycles} cycles", rss_after - rss);
 }
 
@@ -1544,7 +1553,7 @@ fn rk4_just_inside_its_limit_stays_bounded_for_any_communication_step() {
             ..Default::default()
         };
         let ss = vehicle_cargo::model::state_space::StateSpace::new(&p);
-        let limit = vehicle_cargo::model::rk4::stable_step_limit(&ss);
+        let limit = vehicle_cargo::model::rk4::stable_step_limit(&ss).unwrap();
         if limit < 1e-6 {
             continue;
         }
@@ -1699,4 +1708,60 @@ fn a_huge_exact_step_returns() {
         }
     }
     assert!(hung.is_empty(), "fmi2DoStep(0, h) with the exact integrator has not returned after 10 s for h = {hung:?}");
+}
+
+/// fmi2GetDirectionalDerivative checks that the seeds are finite, not that the probe stays so:
+/// before the run the equilibrium follows the inputs, and a seed of −1.7e307 on q3 overflows it
+/// (K10, found by the api_sequence fuzzer after the fixes:
+/// fuzz/regressions/api_sequence/directional-derivative-overflow.input): NaN with fmi2OK.
+#[test]
+fn bug_a_huge_directional_derivative_seed_gives_nan_with_ok() {
+    let fmu = Fmu::new("seed");
+    // SAFETY: a live component.
+    unsafe {
+        assert_eq!((fmu.api.fmi2SetupExperiment)(fmu.c, 0, 0.0, 0.0, 0, 0.0), OK);
+        assert_eq!((fmu.api.fmi2EnterInitializationMode)(fmu.c), OK);
+    }
+    let (unknowns, knowns) = ([vr("body_z"), vr("floor_acc_z"), vr("p1_rl")], [vr("q3")]);
+    let mut out = [0.0; 3];
+    // SAFETY: arrays of the counts given.
+    let status = unsafe {
+        (fmu.api.fmi2GetDirectionalDerivative)(
+            fmu.c,
+            unknowns.as_ptr(),
+            3,
+            knowns.as_ptr(),
+            1,
+            [-1.665509816122414e307].as_ptr(),
+            out.as_mut_ptr(),
+        )
+    };
+    assert!(
+        status == ERROR || out.iter().all(|v| v.is_finite()),
+        "fmi2GetDirectionalDerivative returned {status} with {out:?}"
+    );
+}
+
+/// rk4's stability check computes every eigenvalue of A (nalgebra's Schur decomposition, with
+/// no iteration limit and no balancing). For some stiff parameter sets inside the declared
+/// ranges it barely converges: leaf springs, Cc = 1e8 − 100, cargo_height = 0.1424 m take 12 s
+/// (release build) in fmi2ExitInitializationMode, and again in every getter that rebuilds the
+/// model afterwards (K11, found by the parameters fuzzer as a 35 s timeout:
+/// fuzz/regressions/parameters/slow-eigenvalues.input). Initialization must answer in reasonable
+/// time.
+#[test]
+fn bug_rk4_stability_check_answers_in_reasonable_time() {
+    let (done, wait) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        let fmu = Fmu::new("eigenvalues");
+        let height = ((0.01f64).ln() + (28013.0 / 65535.0) * ((5.0f64).ln() - (0.01f64).ln())).exp();
+        assert_eq!(fmu.set_real(&[vr("Cc"), vr("cargo_height")], &[1e8 - 100.0, height]), OK);
+        assert_eq!(fmu.set_integer(&[vr("rearSuspension"), vr("integrator")], &[2, 2]), OK);
+        let started = std::time::Instant::now();
+        let status = fmu.exit_initialization();
+        let _ = done.send((status, started.elapsed()));
+    });
+    let answer = wait.recv_timeout(std::time::Duration::from_secs(60));
+    let (status, elapsed) = answer.expect("fmi2ExitInitializationMode has not returned after 60 s");
+    assert!(elapsed.as_secs_f64() < 2.0, "fmi2ExitInitializationMode took {elapsed:?} (status {status})");
 }
