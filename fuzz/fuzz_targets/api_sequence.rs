@@ -8,7 +8,7 @@
 #![no_main]
 
 use arbitrary::Arbitrary;
-use fuzz_harness::{api, observed, tolerate_known, vr, Fmu, Num, VARIABLES};
+use fuzz_harness::{api, observed, vr, Fmu, Num, VARIABLES};
 use libfuzzer_sys::fuzz_target;
 use std::ffi::{c_char, CString};
 use std::ptr;
@@ -222,10 +222,6 @@ fn run(fmu: &mut Fmu, other: &mut Fmu, op: Op) {
             Op::DirectionalDerivative { unknowns, knowns } => {
                 let unknowns: Vec<u32> = unknowns.iter().map(|v| v.get()).collect();
                 let (known, dv): (Vec<u32>, Vec<f64>) = knowns.iter().map(|(v, x)| (v.get(), x.value())).unzip();
-                if tolerate_known() && dv.iter().any(|v| v.abs() > 1e250) {
-                    // K10: a huge finite seed overflows the probe: NaN with fmi2OK.
-                    return;
-                }
                 let mut out = vec![f64::NAN; unknowns.len()];
                 let s = api::fmi2GetDirectionalDerivative(
                     c,

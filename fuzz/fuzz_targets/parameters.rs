@@ -58,16 +58,21 @@ fuzz_target!(|input: Input| {
     }
     let suspension = 1 + (input.suspension % 3) as i32 % 2 + if input.suspension == 255 { 5 } else { 0 };
     let integrator = 1 + (input.integrator % 2) as i32;
-    if tolerate_known() && integrator == 2 {
-        // K11: rk4's stability check (every eigenvalue of A) can take seconds for stiff sets.
-        return;
-    }
     let h = 10f64.powf(-6.0 + 6.0 * input.step as f64 / 255.0);
     let steps = 1 + input.steps as usize % 64;
     if integrator == 2 {
         // Keep executions fast: at most 1e4 RK4 sub-steps per communication step.
         let rk4 = set.iter().rev().find(|(v, _)| *v == vr("rk4_step")).map_or(0.0025, |p| p.1);
         if rk4.is_nan() || rk4 <= 0.0 || h / rk4 > 1e4 {
+            return;
+        }
+    }
+    if tolerate_known() {
+        // K12: a static air-spring stiffness that is positive but negligible (ν tiny, α ≈ 0)
+        // still panics in the equilibrium's Cholesky solve.
+        let last = |name: &str| set.iter().rev().find(|(v, _)| *v == vr(name)).map(|p| p.1);
+        let (nu, alpha) = (last("nu").unwrap_or(0.01686), last("alpha").unwrap_or(-0.1138));
+        if nu.abs() < 1e-6 && alpha.abs() < 1e-6 {
             return;
         }
     }

@@ -274,7 +274,8 @@ impl Params {
         }
         if self.rear_suspension == Suspension::Air {
             let stiffness = crate::model::air_spring::AirSpring::new(self).static_stiffness();
-            if stiffness <= 0.0 {
+            // Compared with the tyres, not with 0: a subnormal stiffness is positive and nothing.
+            if stiffness <= 1e-9 * self.ktrl.min(self.ktrr) {
                 return Err(ParamError {
                     name: "nu",
                     value: self.nu,

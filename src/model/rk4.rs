@@ -143,7 +143,7 @@ mod tests {
         let limit = stable_step_limit(&ss).unwrap();
         // Just inside the limit the integration does not grow; just outside it does.
         for (step, grows) in [(0.95 * limit, false), (1.05 * limit, true)] {
-            let mut x = ss.equilibrium(&Inputs::from_element(0.0));
+            let mut x = ss.equilibrium(&Inputs::from_element(0.0)).unwrap();
             x[0] = 0.01;
             let mut stages = Stages::new(x.len());
             for _ in 0..4000 {

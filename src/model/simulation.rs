@@ -31,7 +31,14 @@ impl Simulation {
     /// Starts at static equilibrium for the road elevations q.
     pub fn at_equilibrium(params: Params, q: &Inputs) -> Result<Self, ParamError> {
         let ss = Self::model(&params)?;
-        let x = ss.equilibrium(q);
+        let x = ss.equilibrium(q).ok_or_else(|| ParamError {
+            name: "nu",
+            value: params.nu,
+            reason: format!(
+                "with alpha = {} leaves the suspension without static stiffness: no equilibrium",
+                params.alpha
+            ),
+        })?;
         let n = x.len();
         Ok(Simulation {
             params,

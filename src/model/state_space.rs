@@ -196,12 +196,13 @@ impl StateSpace {
 
     /// Static equilibrium for constant road elevations q: the suspensions carry the load with
     /// balanced chambers, everything at rest.
-    pub fn equilibrium(&self, q: &Inputs) -> DVector<f64> {
+    /// None when the static stiffness is not positive definite (no equilibrium exists).
+    pub fn equilibrium(&self, q: &Inputs) -> Option<DVector<f64>> {
         let mut force = Vector14::zeros();
         for (w, &i) in dof::WHEELS.iter().enumerate() {
             force[i] = self.tyre_stiffness[w] * q[w];
         }
-        let z = self.k_static.cholesky().expect("static stiffness is positive definite").solve(&force);
+        let z = self.k_static.cholesky()?.solve(&force);
         let mut x = DVector::zeros(self.states());
         x.rows_mut(0, N).copy_from(&z);
         if let Some(air) = self.air {
@@ -211,7 +212,7 @@ impl StateSpace {
                 x[pressure_state(j) + 1] = p;
             }
         }
-        x
+        Some(x)
     }
 
     /// Suspension compressions h (q1–q4 order) in state x.
@@ -356,7 +357,7 @@ mod tests {
     fn equal_road_offsets_shift_every_vertical_coordinate_by_the_offset() {
         for rear in [Suspension::Air, Suspension::Leaf] {
             let ss = StateSpace::new(&Params { rear_suspension: rear, ..Params::default() });
-            let x = ss.equilibrium(&inputs([0.03; 4]));
+            let x = ss.equilibrium(&inputs([0.03; 4])).unwrap();
             for i in 0..N {
                 let expected = if dof::VERTICAL.contains(&i) { 0.03 } else { 0.0 };
                 assert!((x[i] - expected).abs() < 1e-12, "{rear:?} coordinate {i}: {}", x[i]);
@@ -369,7 +370,7 @@ mod tests {
     fn equilibrium_is_at_rest_for_any_offsets() {
         let ss = StateSpace::new(&Params::default());
         let q = inputs([0.01, -0.02, 0.005, 0.03]);
-        let x = ss.equilibrium(&q);
+        let x = ss.equilibrium(&q).unwrap();
         let xdot = ss.derivative(&x, &q, &Inputs::zeros());
         assert!(xdot.amax() < 1e-9, "{}", xdot.amax());
     }

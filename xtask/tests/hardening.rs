@@ -1765,3 +1765,18 @@ fn bug_rk4_stability_check_answers_in_reasonable_time() {
     let (status, elapsed) = answer.expect("fmi2ExitInitializationMode has not returned after 60 s");
     assert!(elapsed.as_secs_f64() < 2.0, "fmi2ExitInitializationMode took {elapsed:?} (status {status})");
 }
+
+/// The fix of K2 refuses a static air-spring stiffness ≤ 0, but ν = 3e-322 (a subnormal,
+/// inside [0, 1]) with α = 0 leaves it at ≈ 3e-316 N/m: positive, and numerically nothing. The
+/// Cholesky solve of the equilibrium still fails and its `expect` panics ("internal error" at
+/// the C boundary). K12, found by the parameters fuzzer after the fixes:
+/// fuzz/regressions/parameters/subnormal-nu.input.
+#[test]
+fn bug_a_subnormal_air_spring_stiffness_is_refused_not_a_panic() {
+    let fmu = Fmu::new("subnormal");
+    assert_eq!(fmu.set_real(&[vr("nu"), vr("alpha")], &[f64::from_bits(63), 0.0]), OK);
+    let status = fmu.exit_initialization();
+    let log = fmu.log();
+    assert!(!log.iter().any(|r| r.message.contains("internal error")), "a panic was caught: {log:#?}");
+    fmu.assert_refused(status, &["fmi2ExitInitializationMode", "nu"]);
+}
