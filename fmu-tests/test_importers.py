@@ -1,8 +1,6 @@
 """The FMU in importers other than fmpy: fmu-manipulation-toolbox's checker, and libcosim (the
 Open Simulation Platform's C++ master, with its own FMI Library) running two instances at once.
 """
-import ctypes
-import os
 import pathlib
 import subprocess
 import sysconfig
@@ -11,6 +9,7 @@ import numpy as np
 import pytest
 
 import reference_model as rm
+import road_system
 import signals
 from conftest import INPUTS
 
@@ -33,28 +32,13 @@ def test_fmutool_check_reports_no_error(fmu_path, tmp_path):
     assert "No semantic error" in output, output
 
 
-def libtbb_loads():
-    try:
-        ctypes.CDLL("libtbb.so.12")
-        return True
-    except OSError:
-        return False
-
-
 @pytest.fixture(scope="module")
 def libcosim():
     """libcosimpy's classes, after making sure the Debian package libtbb12 it links is there."""
-    if not libtbb_loads():
-        if os.geteuid() != 0:
-            pytest.fail("libcosimpy needs the shared library libtbb.so.12 (Debian package libtbb12), which "
-                        "is missing; install it as root: apt-get install -y libtbb12", pytrace=False)
-        env = {**os.environ, "DEBIAN_FRONTEND": "noninteractive"}
-        install = ["apt-get", "install", "-y", "--no-install-recommends", "libtbb12"]
-        done = subprocess.run(install, capture_output=True, text=True, env=env, timeout=600)
-        if done.returncode != 0:                  # an old or missing package list: update, retry
-            subprocess.run(["apt-get", "update"], capture_output=True, text=True, env=env, timeout=600)
-            done = subprocess.run(install, capture_output=True, text=True, env=env, timeout=600)
-        assert done.returncode == 0 and libtbb_loads(), f"installing libtbb12 failed:\n{done.stdout}{done.stderr}"
+    try:
+        road_system.ensure_libtbb()
+    except (RuntimeError, subprocess.CalledProcessError) as error:
+        pytest.fail(f"libcosimpy cannot load: {error}", pytrace=False)
     from libcosimpy.CosimExecution import CosimExecution
     from libcosimpy.CosimManipulator import CosimManipulator
     from libcosimpy.CosimObserver import CosimObserver
