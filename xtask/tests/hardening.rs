@@ -1273,11 +1273,18 @@ fn is_loaded(path: &Path) -> bool {
     }
 }
 
-/// Runs the ignored test `name` of this binary alone in a child process.
+/// Runs the ignored test `name` of this binary alone in a child process, with glibc's
+/// per-thread cache off: mallinfo2 counts the blocks that cache holds as in use, so how full
+/// it happens to be (which shifts with as little as the checkout's path) read as growth.
 fn in_child(name: &str) {
     common::cdylib();
+    let tunables = match std::env::var("GLIBC_TUNABLES") {
+        Ok(others) if !others.is_empty() => format!("{others}:glibc.malloc.tcache_count=0"),
+        _ => "glibc.malloc.tcache_count=0".to_owned(),
+    };
     let output = std::process::Command::new(std::env::current_exe().unwrap())
         .args(["--exact", name, "--ignored", "--nocapture", "--test-threads=1"])
+        .env("GLIBC_TUNABLES", tunables)
         .output()
         .unwrap();
     let text = format!("{}{}", String::from_utf8_lossy(&output.stdout), String::from_utf8_lossy(&output.stderr));
