@@ -6,7 +6,7 @@
 #![no_main]
 
 use arbitrary::Arbitrary;
-use fuzz_harness::{api, real_parameters, tolerate_known, vr, Fmu, Num, VARIABLES};
+use fuzz_harness::{api, real_parameters, vr, Fmu, Num, VARIABLES};
 use libfuzzer_sys::fuzz_target;
 use vehicle_cargo::fmi::types::Status;
 
@@ -64,15 +64,6 @@ fuzz_target!(|input: Input| {
         // Keep executions fast: at most 1e4 RK4 sub-steps per communication step.
         let rk4 = set.iter().rev().find(|(v, _)| *v == vr("rk4_step")).map_or(0.0025, |p| p.1);
         if rk4.is_nan() || rk4 <= 0.0 || h / rk4 > 1e4 {
-            return;
-        }
-    }
-    if tolerate_known() {
-        // K12: a static air-spring stiffness that is positive but negligible (ν tiny, α ≈ 0)
-        // still panics in the equilibrium's Cholesky solve.
-        let last = |name: &str| set.iter().rev().find(|(v, _)| *v == vr(name)).map(|p| p.1);
-        let (nu, alpha) = (last("nu").unwrap_or(0.01686), last("alpha").unwrap_or(-0.1138));
-        if nu.abs() < 1e-6 && alpha.abs() < 1e-6 {
             return;
         }
     }

@@ -1,9 +1,6 @@
 //! What the three fuzz targets share: an in-process FMU instance driven through the exported C
 //! functions of the `vehicle_cargo` rlib (the same code as the cdylib), a logger that checks every
 //! message, and the oracles (statuses, finite values, errors that say why).
-//!
-//! `FUZZ_TOLERATE_KNOWN=1` skips the inputs of bugs already reported and not yet fixed (see
-//! README.md), so that a long run keeps looking for new ones instead of stopping at a known one.
 
 #![allow(clippy::missing_safety_doc)]
 
@@ -21,15 +18,6 @@ pub use vehicle_cargo::package::{GUID, VARIABLES};
 pub struct LogSink {
     pub errors: usize,
     pub messages: Vec<(Status, String)>,
-}
-
-thread_local! {
-    static TOLERATE: bool = std::env::var_os("FUZZ_TOLERATE_KNOWN").is_some_and(|v| v != "0");
-}
-
-/// Whether the oracles of already reported bugs are off (see the module doc).
-pub fn tolerate_known() -> bool {
-    TOLERATE.with(|t| *t)
 }
 
 /// The logger: every message must be a format with each `%` doubled (so a printf-like host

@@ -82,8 +82,7 @@ const FUZZ_SMOKE_SECONDS: u32 = 20;
 /// A short run of each fuzz target (fuzz/README.md), seeded with fuzz/regressions/, when
 /// cargo-fuzz and the nightly toolchain are installed; skipped with a message when they are
 /// not (a clean CI machine has neither, and installing them costs minutes) or when
-/// XTASK_SKIP_FUZZ is set. Bugs already reported are tolerated (FUZZ_TOLERATE_KNOWN=1) so that
-/// the smoke run looks for new ones.
+/// XTASK_SKIP_FUZZ is set.
 fn fuzz_smoke() -> Result<()> {
     if std::env::var_os("XTASK_SKIP_FUZZ").is_some_and(|v| v != "0") {
         eprintln!("xtask: fuzz smoke run skipped (XTASK_SKIP_FUZZ is set)");
@@ -117,8 +116,7 @@ fn fuzz_smoke() -> Result<()> {
             .args(["-timeout=30", "-print_final_stats=1"])
             .current_dir(&fuzz)
             .env_remove("RUSTUP_TOOLCHAIN")
-            .env_remove("CARGO")
-            .env("FUZZ_TOLERATE_KNOWN", "1");
+            .env_remove("CARGO");
         command::run(&mut command)?;
     }
     Ok(())
