@@ -1,52 +1,17 @@
 //! A small FMI 2.0 Co-Simulation host: it dlopens an FMU binary and drives its C ABI the way an
 //! importer does, so `simulate` and the C-API tests exercise the real shared library.
 
-use std::ffi::{c_char, c_int, c_void, CStr, CString};
+pub mod raw;
+
+use std::ffi::{c_char, c_int, c_void, CString};
 use std::fmt;
-use std::os::unix::ffi::OsStrExt;
 use std::path::Path;
 use std::sync::{Mutex, PoisonError};
 
-use crate::Result;
+pub use raw::FMI2_FUNCTIONS;
+use raw::{text, Api, CallbackFunctions, Component, FmuStatePointer, Logger};
 
-/// Every function of the FMI 2.0 Co-Simulation API. Importers such as fmpy resolve all of them
-/// when they load a binary, so one missing symbol makes the FMU unusable.
-pub const FMI2_FUNCTIONS: [&str; 34] = [
-    "fmi2GetTypesPlatform",
-    "fmi2GetVersion",
-    "fmi2SetDebugLogging",
-    "fmi2Instantiate",
-    "fmi2FreeInstance",
-    "fmi2SetupExperiment",
-    "fmi2EnterInitializationMode",
-    "fmi2ExitInitializationMode",
-    "fmi2Terminate",
-    "fmi2Reset",
-    "fmi2GetReal",
-    "fmi2GetInteger",
-    "fmi2GetBoolean",
-    "fmi2GetString",
-    "fmi2SetReal",
-    "fmi2SetInteger",
-    "fmi2SetBoolean",
-    "fmi2SetString",
-    "fmi2GetFMUstate",
-    "fmi2SetFMUstate",
-    "fmi2FreeFMUstate",
-    "fmi2SerializedFMUstateSize",
-    "fmi2SerializeFMUstate",
-    "fmi2DeSerializeFMUstate",
-    "fmi2GetDirectionalDerivative",
-    "fmi2SetRealInputDerivatives",
-    "fmi2GetRealOutputDerivatives",
-    "fmi2DoStep",
-    "fmi2CancelStep",
-    "fmi2GetStatus",
-    "fmi2GetRealStatus",
-    "fmi2GetIntegerStatus",
-    "fmi2GetBooleanStatus",
-    "fmi2GetStringStatus",
-];
+use crate::Result;
 
 /// fmi2Status; `Invalid` keeps a value outside the standard's range instead of hiding it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -108,103 +73,7 @@ pub struct LogRecord {
     pub message: String,
 }
 
-type Component = *mut c_void;
-type FmuStatePointer = *mut c_void;
 type LogSink = Mutex<Vec<LogRecord>>;
-/// Declared without the variadic tail: the FMU never passes variadic arguments.
-type Logger = extern "C" fn(*mut c_void, *const c_char, c_int, *const c_char, *const c_char);
-
-/// fmi2CallbackFunctions; only the FMU reads it.
-#[repr(C)]
-struct CallbackFunctions {
-    logger: Option<Logger>,
-    allocate_memory: Option<unsafe extern "C" fn(usize, usize) -> *mut c_void>,
-    free_memory: Option<unsafe extern "C" fn(*mut c_void)>,
-    step_finished: Option<extern "C" fn(*mut c_void, c_int)>,
-    component_environment: *mut c_void,
-}
-
-/// Declares the typed entry points the host calls and resolves them from a dlopen handle.
-macro_rules! fmi_api {
-    ($($field:ident = $symbol:literal: fn($($arg:ty),*) $(-> $ret:ty)?;)*) => {
-        struct Api {
-            $($field: unsafe extern "C" fn($($arg),*) $(-> $ret)?,)*
-        }
-
-        impl Api {
-            /// Safety: `handle` must be a live dlopen handle of an FMI 2.0 binary.
-            unsafe fn resolve(handle: *mut c_void) -> Result<Api> {
-                Ok(Api {
-                    $($field: std::mem::transmute::<*mut c_void, unsafe extern "C" fn($($arg),*) $(-> $ret)?>(
-                        symbol(handle, $symbol)?,
-                    ),)*
-                })
-            }
-        }
-    };
-}
-
-fmi_api! {
-    get_types_platform = "fmi2GetTypesPlatform": fn() -> *const c_char;
-    get_version = "fmi2GetVersion": fn() -> *const c_char;
-    instantiate = "fmi2Instantiate": fn(*const c_char, c_int, *const c_char, *const c_char,
-        *const CallbackFunctions, c_int, c_int) -> Component;
-    free_instance = "fmi2FreeInstance": fn(Component);
-    setup_experiment = "fmi2SetupExperiment": fn(Component, c_int, f64, f64, c_int, f64) -> c_int;
-    enter_initialization_mode = "fmi2EnterInitializationMode": fn(Component) -> c_int;
-    exit_initialization_mode = "fmi2ExitInitializationMode": fn(Component) -> c_int;
-    terminate = "fmi2Terminate": fn(Component) -> c_int;
-    reset = "fmi2Reset": fn(Component) -> c_int;
-    get_real = "fmi2GetReal": fn(Component, *const u32, usize, *mut f64) -> c_int;
-    get_integer = "fmi2GetInteger": fn(Component, *const u32, usize, *mut c_int) -> c_int;
-    set_real = "fmi2SetReal": fn(Component, *const u32, usize, *const f64) -> c_int;
-    set_integer = "fmi2SetInteger": fn(Component, *const u32, usize, *const c_int) -> c_int;
-    do_step = "fmi2DoStep": fn(Component, f64, f64, c_int) -> c_int;
-    cancel_step = "fmi2CancelStep": fn(Component) -> c_int;
-    get_fmu_state = "fmi2GetFMUstate": fn(Component, *mut FmuStatePointer) -> c_int;
-    set_fmu_state = "fmi2SetFMUstate": fn(Component, FmuStatePointer) -> c_int;
-    free_fmu_state = "fmi2FreeFMUstate": fn(Component, *mut FmuStatePointer) -> c_int;
-    serialized_fmu_state_size = "fmi2SerializedFMUstateSize": fn(Component, FmuStatePointer, *mut usize) -> c_int;
-    serialize_fmu_state = "fmi2SerializeFMUstate": fn(Component, FmuStatePointer, *mut c_char, usize) -> c_int;
-    deserialize_fmu_state = "fmi2DeSerializeFMUstate": fn(Component, *const c_char, usize,
-        *mut FmuStatePointer) -> c_int;
-    set_debug_logging = "fmi2SetDebugLogging": fn(Component, c_int, usize, *const *const c_char) -> c_int;
-    get_boolean = "fmi2GetBoolean": fn(Component, *const u32, usize, *mut c_int) -> c_int;
-    get_string = "fmi2GetString": fn(Component, *const u32, usize, *mut *const c_char) -> c_int;
-    set_boolean = "fmi2SetBoolean": fn(Component, *const u32, usize, *const c_int) -> c_int;
-    set_string = "fmi2SetString": fn(Component, *const u32, usize, *const *const c_char) -> c_int;
-    get_directional_derivative = "fmi2GetDirectionalDerivative": fn(Component, *const u32, usize, *const u32,
-        usize, *const f64, *mut f64) -> c_int;
-    set_real_input_derivatives = "fmi2SetRealInputDerivatives": fn(Component, *const u32, usize, *const c_int,
-        *const f64) -> c_int;
-    get_real_output_derivatives = "fmi2GetRealOutputDerivatives": fn(Component, *const u32, usize, *const c_int,
-        *mut f64) -> c_int;
-    get_status = "fmi2GetStatus": fn(Component, c_int, *mut c_int) -> c_int;
-    get_real_status = "fmi2GetRealStatus": fn(Component, c_int, *mut f64) -> c_int;
-    get_integer_status = "fmi2GetIntegerStatus": fn(Component, c_int, *mut c_int) -> c_int;
-    get_boolean_status = "fmi2GetBooleanStatus": fn(Component, c_int, *mut c_int) -> c_int;
-    get_string_status = "fmi2GetStringStatus": fn(Component, c_int, *mut *const c_char) -> c_int;
-}
-
-/// Safety: `handle` must be a live dlopen handle.
-unsafe fn symbol(handle: *mut c_void, name: &str) -> Result<*mut c_void> {
-    let c_name = CString::new(name).expect("symbol names have no NUL");
-    let address = libc::dlsym(handle, c_name.as_ptr());
-    if address.is_null() {
-        Err(format!("missing symbol {name}").into())
-    } else {
-        Ok(address)
-    }
-}
-
-/// Safety: `text` is NULL or points to a NUL-terminated string.
-unsafe fn text(text: *const c_char) -> String {
-    if text.is_null() {
-        String::new()
-    } else {
-        CStr::from_ptr(text).to_string_lossy().into_owned()
-    }
-}
 
 /// The logger handed to the FMU: appends to the instance's `LogSink` in `environment`.
 extern "C" fn record_log(
@@ -243,31 +112,10 @@ pub struct Library {
 }
 
 impl Library {
-    /// dlopens `path` and checks that it exports every function of `FMI2_FUNCTIONS`.
+    /// dlopens `path` and resolves every function of `FMI2_FUNCTIONS`.
     pub fn load(path: &Path) -> Result<Library> {
-        let c_path = CString::new(path.as_os_str().as_bytes())?;
-        // SAFETY: a valid C string; the handle is closed on every path below.
-        let handle = unsafe { libc::dlopen(c_path.as_ptr(), libc::RTLD_NOW | libc::RTLD_LOCAL) };
-        if handle.is_null() {
-            // SAFETY: dlerror returns NULL or a C string describing the failed dlopen.
-            let reason = unsafe { text(libc::dlerror()) };
-            return Err(format!("cannot load {}: {reason}", path.display()).into());
-        }
-        // SAFETY: `handle` is live until the dlclose below or Library's drop.
-        let resolved = unsafe {
-            FMI2_FUNCTIONS
-                .iter()
-                .try_for_each(|name| symbol(handle, name).map(drop))
-                .and_then(|()| Api::resolve(handle))
-        };
-        match resolved {
-            Ok(api) => Ok(Library { handle, api }),
-            Err(error) => {
-                // SAFETY: nothing from this handle is kept.
-                unsafe { libc::dlclose(handle) };
-                Err(format!("{}: {error}", path.display()).into())
-            }
-        }
+        let (handle, api) = raw::open(path)?;
+        Ok(Library { handle, api })
     }
 
     /// fmi2GetTypesPlatform.

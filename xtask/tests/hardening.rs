@@ -5,8 +5,8 @@
 //! sequential runs; long runs and the whole parameter ranges with both integrators; and the
 //! inputs the fuzzers found (fuzz/regressions/, replayed here).
 //!
-//! The raw C entry points are resolved here (not through `xtask::host`, whose safe wrappers
-//! cannot pass a NULL array or a foreign pointer). Every bug these tests and the fuzzers found
+//! The raw C entry points come from `xtask::host::raw` (the safe `Instance` cannot pass a NULL
+//! array or a foreign pointer). Every bug these tests and the fuzzers found
 //! (K1–K9) is listed in docs/robustness.md with the test here that pins it.
 //!
 //! `HARDENING_LONG=1` runs the long versions (10,000 instantiate/free and 1,000 load/unload
@@ -15,13 +15,13 @@
 mod common;
 
 use std::ffi::{c_char, c_int, c_void, CStr, CString};
-use std::os::unix::ffi::OsStrExt;
 use std::path::Path;
 use std::ptr;
 use std::sync::{Mutex, OnceLock, PoisonError};
 
 use vehicle_cargo::fmi::{Causality, ValueType};
 use vehicle_cargo::package::{GUID, VARIABLES};
+use xtask::host::raw::{self, is_loaded, Api, CallbackFunctions as Callbacks, Component, FmuStatePointer as State};
 use xtask::model::{vr, INPUTS, OUTPUTS};
 
 const OK: c_int = 0;
@@ -37,93 +37,15 @@ fn long() -> bool {
 // ---------------------------------------------------------------------------------------------
 // The raw C API.
 
-type Component = *mut c_void;
-type State = *mut c_void;
-type Logger = extern "C" fn(*mut c_void, *const c_char, c_int, *const c_char, *const c_char);
-
-#[repr(C)]
-struct Callbacks {
-    logger: Option<Logger>,
-    allocate_memory: Option<unsafe extern "C" fn(usize, usize) -> *mut c_void>,
-    free_memory: Option<unsafe extern "C" fn(*mut c_void)>,
-    step_finished: Option<extern "C" fn(*mut c_void, c_int)>,
-    environment: *mut c_void,
-}
-
-macro_rules! api {
-    ($($field:ident: fn($($arg:ty),*) $(-> $ret:ty)?;)*) => {
-        /// The 34 functions, as plain function pointers (Copy, Send and Sync).
-        #[derive(Clone, Copy)]
-        #[allow(non_snake_case)]
-        struct Api {
-            handle: usize,
-            $($field: unsafe extern "C" fn($($arg),*) $(-> $ret)?,)*
-        }
-
-        impl Api {
-            /// dlopens `path` (RTLD_LOCAL) and resolves every function.
-            fn load(path: &Path) -> Api {
-                let c_path = CString::new(path.as_os_str().as_bytes()).unwrap();
-                // SAFETY: a valid C string; symbols are resolved with their C signatures.
-                unsafe {
-                    let handle = libc::dlopen(c_path.as_ptr(), libc::RTLD_NOW | libc::RTLD_LOCAL);
-                    assert!(!handle.is_null(), "cannot load {}", path.display());
-                    Api {
-                        handle: handle as usize,
-                        $($field: {
-                            let name = CString::new(stringify!($field)).unwrap();
-                            let address = libc::dlsym(handle, name.as_ptr());
-                            assert!(!address.is_null(), "missing {}", stringify!($field));
-                            std::mem::transmute::<*mut c_void, unsafe extern "C" fn($($arg),*) $(-> $ret)?>(address)
-                        },)*
-                    }
-                }
-            }
-        }
-    };
-}
-
-api! {
-    fmi2GetTypesPlatform: fn() -> *const c_char;
-    fmi2GetVersion: fn() -> *const c_char;
-    fmi2SetDebugLogging: fn(Component, c_int, usize, *const *const c_char) -> c_int;
-    fmi2Instantiate: fn(*const c_char, c_int, *const c_char, *const c_char, *const Callbacks, c_int, c_int) -> Component;
-    fmi2FreeInstance: fn(Component);
-    fmi2SetupExperiment: fn(Component, c_int, f64, f64, c_int, f64) -> c_int;
-    fmi2EnterInitializationMode: fn(Component) -> c_int;
-    fmi2ExitInitializationMode: fn(Component) -> c_int;
-    fmi2Terminate: fn(Component) -> c_int;
-    fmi2Reset: fn(Component) -> c_int;
-    fmi2GetReal: fn(Component, *const u32, usize, *mut f64) -> c_int;
-    fmi2GetInteger: fn(Component, *const u32, usize, *mut c_int) -> c_int;
-    fmi2GetBoolean: fn(Component, *const u32, usize, *mut c_int) -> c_int;
-    fmi2GetString: fn(Component, *const u32, usize, *mut *const c_char) -> c_int;
-    fmi2SetReal: fn(Component, *const u32, usize, *const f64) -> c_int;
-    fmi2SetInteger: fn(Component, *const u32, usize, *const c_int) -> c_int;
-    fmi2SetBoolean: fn(Component, *const u32, usize, *const c_int) -> c_int;
-    fmi2SetString: fn(Component, *const u32, usize, *const *const c_char) -> c_int;
-    fmi2GetFMUstate: fn(Component, *mut State) -> c_int;
-    fmi2SetFMUstate: fn(Component, State) -> c_int;
-    fmi2FreeFMUstate: fn(Component, *mut State) -> c_int;
-    fmi2SerializedFMUstateSize: fn(Component, State, *mut usize) -> c_int;
-    fmi2SerializeFMUstate: fn(Component, State, *mut u8, usize) -> c_int;
-    fmi2DeSerializeFMUstate: fn(Component, *const u8, usize, *mut State) -> c_int;
-    fmi2GetDirectionalDerivative: fn(Component, *const u32, usize, *const u32, usize, *const f64, *mut f64) -> c_int;
-    fmi2SetRealInputDerivatives: fn(Component, *const u32, usize, *const c_int, *const f64) -> c_int;
-    fmi2GetRealOutputDerivatives: fn(Component, *const u32, usize, *const c_int, *mut f64) -> c_int;
-    fmi2DoStep: fn(Component, f64, f64, c_int) -> c_int;
-    fmi2CancelStep: fn(Component) -> c_int;
-    fmi2GetStatus: fn(Component, c_int, *mut c_int) -> c_int;
-    fmi2GetRealStatus: fn(Component, c_int, *mut f64) -> c_int;
-    fmi2GetIntegerStatus: fn(Component, c_int, *mut c_int) -> c_int;
-    fmi2GetBooleanStatus: fn(Component, c_int, *mut c_int) -> c_int;
-    fmi2GetStringStatus: fn(Component, c_int, *mut *const c_char) -> c_int;
+/// dlopens the library at `path`; the handle is for dlclose.
+fn load(path: &Path) -> (*mut c_void, Api) {
+    raw::open(path).unwrap_or_else(|error| panic!("{error}"))
 }
 
 /// The library, loaded once for the tests that do not unload it.
 fn api() -> Api {
     static API: OnceLock<Api> = OnceLock::new();
-    *API.get_or_init(|| Api::load(common::cdylib()))
+    *API.get_or_init(|| load(common::cdylib()).1)
 }
 
 /// One logged message: status and text (the `%%` the FMU doubles turned back into `%`),
@@ -183,12 +105,12 @@ impl Fmu {
             allocate_memory: Some(libc::calloc),
             free_memory: Some(libc::free),
             step_finished: None,
-            environment: &*sink as *const Sink as *mut c_void,
+            component_environment: &*sink as *const Sink as *mut c_void,
         });
         let name = CString::new(name).unwrap();
         let guid = CString::new(GUID).unwrap();
         // SAFETY: valid strings; callbacks and sink outlive the instance.
-        let c = unsafe { (api.fmi2Instantiate)(name.as_ptr(), 1, guid.as_ptr(), ptr::null(), &*callbacks, 0, 1) };
+        let c = unsafe { (api.instantiate)(name.as_ptr(), 1, guid.as_ptr(), ptr::null(), &*callbacks, 0, 1) };
         assert!(!c.is_null(), "fmi2Instantiate refused: {:#?}", sink.lock().unwrap());
         Fmu { api, c, sink, _callbacks: callbacks }
     }
@@ -216,13 +138,13 @@ impl Fmu {
     fn set_real(&self, vrs: &[u32], values: &[f64]) -> c_int {
         assert_eq!(vrs.len(), values.len());
         // SAFETY: both arrays hold vrs.len() elements.
-        unsafe { (self.api.fmi2SetReal)(self.c, vrs.as_ptr(), vrs.len(), values.as_ptr()) }
+        unsafe { (self.api.set_real)(self.c, vrs.as_ptr(), vrs.len(), values.as_ptr()) }
     }
 
     fn get_real(&self, vrs: &[u32]) -> (c_int, Vec<f64>) {
         let mut values = vec![f64::NAN; vrs.len()];
         // SAFETY: both arrays hold vrs.len() elements.
-        let s = unsafe { (self.api.fmi2GetReal)(self.c, vrs.as_ptr(), vrs.len(), values.as_mut_ptr()) };
+        let s = unsafe { (self.api.get_real)(self.c, vrs.as_ptr(), vrs.len(), values.as_mut_ptr()) };
         (s, values)
     }
 
@@ -235,19 +157,19 @@ impl Fmu {
 
     fn set_integer(&self, vrs: &[u32], values: &[c_int]) -> c_int {
         // SAFETY: both arrays hold vrs.len() elements.
-        unsafe { (self.api.fmi2SetInteger)(self.c, vrs.as_ptr(), vrs.len(), values.as_ptr()) }
+        unsafe { (self.api.set_integer)(self.c, vrs.as_ptr(), vrs.len(), values.as_ptr()) }
     }
 
     fn get_integer(&self, vrs: &[u32]) -> (c_int, Vec<c_int>) {
         let mut values = vec![0; vrs.len()];
         // SAFETY: both arrays hold vrs.len() elements.
-        let s = unsafe { (self.api.fmi2GetInteger)(self.c, vrs.as_ptr(), vrs.len(), values.as_mut_ptr()) };
+        let s = unsafe { (self.api.get_integer)(self.c, vrs.as_ptr(), vrs.len(), values.as_mut_ptr()) };
         (s, values)
     }
 
     fn do_step(&self, t: f64, h: f64) -> c_int {
         // SAFETY: a live component.
-        unsafe { (self.api.fmi2DoStep)(self.c, t, h, 1) }
+        unsafe { (self.api.do_step)(self.c, t, h, 1) }
     }
 
     fn call(&self, f: unsafe extern "C" fn(Component) -> c_int) -> c_int {
@@ -260,32 +182,32 @@ impl Fmu {
     fn initialize(&self, q: [f64; 4]) {
         // SAFETY: a live component.
         unsafe {
-            assert_eq!((self.api.fmi2SetupExperiment)(self.c, 0, 0.0, 0.0, 0, 0.0), OK);
-            assert_eq!((self.api.fmi2EnterInitializationMode)(self.c), OK);
+            assert_eq!((self.api.setup_experiment)(self.c, 0, 0.0, 0.0, 0, 0.0), OK);
+            assert_eq!((self.api.enter_initialization_mode)(self.c), OK);
         }
         assert_eq!(self.set_real(&INPUTS.map(vr), &q), OK);
-        assert_eq!(self.call(self.api.fmi2ExitInitializationMode), OK, "{:#?}", self.log());
+        assert_eq!(self.call(self.api.exit_initialization_mode), OK, "{:#?}", self.log());
     }
 
     fn exit_initialization(&self) -> c_int {
         // SAFETY: a live component.
         unsafe {
-            assert_eq!((self.api.fmi2SetupExperiment)(self.c, 0, 0.0, 0.0, 0, 0.0), OK);
-            assert_eq!((self.api.fmi2EnterInitializationMode)(self.c), OK);
+            assert_eq!((self.api.setup_experiment)(self.c, 0, 0.0, 0.0, 0, 0.0), OK);
+            assert_eq!((self.api.enter_initialization_mode)(self.c), OK);
         }
-        self.call(self.api.fmi2ExitInitializationMode)
+        self.call(self.api.exit_initialization_mode)
     }
 
     fn time(&self) -> Option<f64> {
         let mut t = f64::NAN;
         // SAFETY: a live component and a valid out-pointer.
-        (unsafe { (self.api.fmi2GetRealStatus)(self.c, 2, &mut t) } == OK).then_some(t)
+        (unsafe { (self.api.get_real_status)(self.c, 2, &mut t) } == OK).then_some(t)
     }
 
     fn save(&self) -> State {
         let mut state: State = ptr::null_mut();
         // SAFETY: a live component; a NULL state to fill.
-        assert_eq!(unsafe { (self.api.fmi2GetFMUstate)(self.c, &mut state) }, OK);
+        assert_eq!(unsafe { (self.api.get_fmu_state)(self.c, &mut state) }, OK);
         state
     }
 
@@ -294,10 +216,10 @@ impl Fmu {
         let mut size = 0;
         // SAFETY: the state this instance made; a buffer of the size it gives.
         unsafe {
-            assert_eq!((self.api.fmi2SerializedFMUstateSize)(self.c, state, &mut size), OK);
+            assert_eq!((self.api.serialized_fmu_state_size)(self.c, state, &mut size), OK);
             let mut bytes = vec![0u8; size];
-            assert_eq!((self.api.fmi2SerializeFMUstate)(self.c, state, bytes.as_mut_ptr(), size), OK);
-            assert_eq!((self.api.fmi2FreeFMUstate)(self.c, &mut state), OK);
+            assert_eq!((self.api.serialize_fmu_state)(self.c, state, bytes.as_mut_ptr().cast(), size), OK);
+            assert_eq!((self.api.free_fmu_state)(self.c, &mut state), OK);
             bytes
         }
     }
@@ -307,10 +229,10 @@ impl Fmu {
         let mut state: State = ptr::null_mut();
         // SAFETY: a buffer of the length given; the state made is freed here.
         unsafe {
-            let s = (self.api.fmi2DeSerializeFMUstate)(self.c, bytes.as_ptr(), bytes.len(), &mut state);
+            let s = (self.api.deserialize_fmu_state)(self.c, bytes.as_ptr().cast(), bytes.len(), &mut state);
             if s == OK {
-                assert_eq!((self.api.fmi2SetFMUstate)(self.c, state), OK, "{:#?}", self.log());
-                let _ = (self.api.fmi2FreeFMUstate)(self.c, &mut state);
+                assert_eq!((self.api.set_fmu_state)(self.c, state), OK, "{:#?}", self.log());
+                let _ = (self.api.free_fmu_state)(self.c, &mut state);
             }
             s
         }
@@ -320,7 +242,7 @@ impl Fmu {
 impl Drop for Fmu {
     fn drop(&mut self) {
         // SAFETY: made by fmi2Instantiate, freed once.
-        unsafe { (self.api.fmi2FreeInstance)(self.c) };
+        unsafe { (self.api.free_instance)(self.c) };
     }
 }
 
@@ -389,35 +311,35 @@ fn call_everything(api: Api, c: Component, skip: &[&str]) -> Vec<(&'static str, 
     }
     // SAFETY: every pointer is valid for its count; `c` is whatever the test passes.
     unsafe {
-        call!("fmi2SetDebugLogging", (api.fmi2SetDebugLogging)(c, 1, 1, categories.as_ptr()));
-        call!("fmi2SetupExperiment", (api.fmi2SetupExperiment)(c, 0, 0.0, 0.0, 0, 0.0));
-        call!("fmi2EnterInitializationMode", (api.fmi2EnterInitializationMode)(c));
-        call!("fmi2ExitInitializationMode", (api.fmi2ExitInitializationMode)(c));
-        call!("fmi2Terminate", (api.fmi2Terminate)(c));
-        call!("fmi2Reset", (api.fmi2Reset)(c));
-        call!("fmi2GetReal", (api.fmi2GetReal)(c, vrs.as_ptr(), 2, reals.as_mut_ptr()));
-        call!("fmi2GetInteger", (api.fmi2GetInteger)(c, ints_vrs.as_ptr(), 2, ints.as_mut_ptr()));
+        call!("fmi2SetDebugLogging", (api.set_debug_logging)(c, 1, 1, categories.as_ptr()));
+        call!("fmi2SetupExperiment", (api.setup_experiment)(c, 0, 0.0, 0.0, 0, 0.0));
+        call!("fmi2EnterInitializationMode", (api.enter_initialization_mode)(c));
+        call!("fmi2ExitInitializationMode", (api.exit_initialization_mode)(c));
+        call!("fmi2Terminate", (api.terminate)(c));
+        call!("fmi2Reset", (api.reset)(c));
+        call!("fmi2GetReal", (api.get_real)(c, vrs.as_ptr(), 2, reals.as_mut_ptr()));
+        call!("fmi2GetInteger", (api.get_integer)(c, ints_vrs.as_ptr(), 2, ints.as_mut_ptr()));
         // No Boolean or String variables: a call for none of them.
-        call!("fmi2GetBoolean", (api.fmi2GetBoolean)(c, vrs.as_ptr(), 0, ints.as_mut_ptr()));
-        call!("fmi2GetString", (api.fmi2GetString)(c, vrs.as_ptr(), 0, strings.as_mut_ptr()));
-        call!("fmi2SetReal", (api.fmi2SetReal)(c, vrs.as_ptr(), 2, [0.0, 1e6].as_ptr()));
-        call!("fmi2SetInteger", (api.fmi2SetInteger)(c, ints_vrs.as_ptr(), 2, [1, 1].as_ptr()));
-        call!("fmi2SetBoolean", (api.fmi2SetBoolean)(c, vrs.as_ptr(), 0, ints.as_ptr()));
-        call!("fmi2SetString", (api.fmi2SetString)(c, vrs.as_ptr(), 0, [category.as_ptr(); 2].as_ptr()));
-        call!("fmi2GetFMUstate", (api.fmi2GetFMUstate)(c, &mut state));
-        call!("fmi2SetFMUstate", (api.fmi2SetFMUstate)(c, state));
-        call!("fmi2SerializedFMUstateSize", (api.fmi2SerializedFMUstateSize)(c, state, &mut size));
+        call!("fmi2GetBoolean", (api.get_boolean)(c, vrs.as_ptr(), 0, ints.as_mut_ptr()));
+        call!("fmi2GetString", (api.get_string)(c, vrs.as_ptr(), 0, strings.as_mut_ptr()));
+        call!("fmi2SetReal", (api.set_real)(c, vrs.as_ptr(), 2, [0.0, 1e6].as_ptr()));
+        call!("fmi2SetInteger", (api.set_integer)(c, ints_vrs.as_ptr(), 2, [1, 1].as_ptr()));
+        call!("fmi2SetBoolean", (api.set_boolean)(c, vrs.as_ptr(), 0, ints.as_ptr()));
+        call!("fmi2SetString", (api.set_string)(c, vrs.as_ptr(), 0, [category.as_ptr(); 2].as_ptr()));
+        call!("fmi2GetFMUstate", (api.get_fmu_state)(c, &mut state));
+        call!("fmi2SetFMUstate", (api.set_fmu_state)(c, state));
+        call!("fmi2SerializedFMUstateSize", (api.serialized_fmu_state_size)(c, state, &mut size));
         let n = if size > 0 && size <= bytes.len() { size } else { 4 };
-        call!("fmi2SerializeFMUstate", (api.fmi2SerializeFMUstate)(c, state, bytes.as_mut_ptr(), n));
-        call!("fmi2FreeFMUstate", (api.fmi2FreeFMUstate)(c, &mut state));
+        call!("fmi2SerializeFMUstate", (api.serialize_fmu_state)(c, state, bytes.as_mut_ptr().cast(), n));
+        call!("fmi2FreeFMUstate", (api.free_fmu_state)(c, &mut state));
         let mut made: State = ptr::null_mut();
-        call!("fmi2DeSerializeFMUstate", (api.fmi2DeSerializeFMUstate)(c, bytes.as_ptr(), n, &mut made));
+        call!("fmi2DeSerializeFMUstate", (api.deserialize_fmu_state)(c, bytes.as_ptr().cast(), n, &mut made));
         if !made.is_null() {
-            let _ = (api.fmi2FreeFMUstate)(c, &mut made);
+            let _ = (api.free_fmu_state)(c, &mut made);
         }
         call!(
             "fmi2GetDirectionalDerivative",
-            (api.fmi2GetDirectionalDerivative)(
+            (api.get_directional_derivative)(
                 c,
                 unknown.as_ptr(),
                 1,
@@ -429,19 +351,19 @@ fn call_everything(api: Api, c: Component, skip: &[&str]) -> Vec<(&'static str, 
         );
         call!(
             "fmi2SetRealInputDerivatives",
-            (api.fmi2SetRealInputDerivatives)(c, known.as_ptr(), 1, orders.as_ptr(), reals.as_ptr())
+            (api.set_real_input_derivatives)(c, known.as_ptr(), 1, orders.as_ptr(), reals.as_ptr())
         );
         call!(
             "fmi2GetRealOutputDerivatives",
-            (api.fmi2GetRealOutputDerivatives)(c, unknown.as_ptr(), 1, orders.as_ptr(), reals.as_mut_ptr())
+            (api.get_real_output_derivatives)(c, unknown.as_ptr(), 1, orders.as_ptr(), reals.as_mut_ptr())
         );
-        call!("fmi2DoStep", (api.fmi2DoStep)(c, 0.0, H, 1));
-        call!("fmi2CancelStep", (api.fmi2CancelStep)(c));
-        call!("fmi2GetStatus", (api.fmi2GetStatus)(c, 0, &mut status));
-        call!("fmi2GetRealStatus", (api.fmi2GetRealStatus)(c, 2, &mut real));
-        call!("fmi2GetIntegerStatus", (api.fmi2GetIntegerStatus)(c, 1, &mut status));
-        call!("fmi2GetBooleanStatus", (api.fmi2GetBooleanStatus)(c, 3, &mut status));
-        call!("fmi2GetStringStatus", (api.fmi2GetStringStatus)(c, 1, &mut strings[0]));
+        call!("fmi2DoStep", (api.do_step)(c, 0.0, H, 1));
+        call!("fmi2CancelStep", (api.cancel_step)(c));
+        call!("fmi2GetStatus", (api.get_status)(c, 0, &mut status));
+        call!("fmi2GetRealStatus", (api.get_real_status)(c, 2, &mut real));
+        call!("fmi2GetIntegerStatus", (api.get_integer_status)(c, 1, &mut status));
+        call!("fmi2GetBooleanStatus", (api.get_boolean_status)(c, 3, &mut status));
+        call!("fmi2GetStringStatus", (api.get_string_status)(c, 1, &mut strings[0]));
     }
     out
 }
@@ -451,8 +373,8 @@ fn a_null_component_is_refused_by_every_function() {
     let api = api();
     // SAFETY: both return static C strings.
     unsafe {
-        assert_eq!(CStr::from_ptr((api.fmi2GetTypesPlatform)()), c"default");
-        assert_eq!(CStr::from_ptr((api.fmi2GetVersion)()), c"2.0");
+        assert_eq!(CStr::from_ptr((api.get_types_platform)()), c"default");
+        assert_eq!(CStr::from_ptr((api.get_version)()), c"2.0");
     }
     let statuses = call_everything(api, ptr::null_mut(), &[]);
     assert_eq!(statuses.len(), 30);
@@ -460,7 +382,7 @@ fn a_null_component_is_refused_by_every_function() {
         assert_eq!(status, ERROR, "{name}(NULL)");
     }
     // SAFETY: fmi2FreeInstance(NULL) must be a no-op.
-    unsafe { (api.fmi2FreeInstance)(ptr::null_mut()) };
+    unsafe { (api.free_instance)(ptr::null_mut()) };
 }
 
 /// A block we allocated and still own, that is no instance (zeros, or a pattern): the magic
@@ -476,7 +398,7 @@ fn a_foreign_component_is_refused_and_left_untouched() {
             assert_eq!(status, ERROR, "{name} on a block of {fill:#x}");
         }
         // SAFETY: a block that is no instance: fmi2FreeInstance must recognise and ignore it.
-        unsafe { (api.fmi2FreeInstance)(c) };
+        unsafe { (api.free_instance)(c) };
         assert!(block == before, "the FMU wrote into a foreign block of {fill:#x}");
     }
     // The FMU states: a block of zeros is no state of this FMU either.
@@ -488,18 +410,15 @@ fn a_foreign_component_is_refused_and_left_untouched() {
     let mut pointer = foreign;
     // SAFETY: the FMU must refuse the foreign state before touching it.
     unsafe {
-        fmu.assert_refused((api.fmi2SetFMUstate)(fmu.c, foreign), &["fmi2SetFMUstate", "FMUstate"]);
+        fmu.assert_refused((api.set_fmu_state)(fmu.c, foreign), &["fmi2SetFMUstate", "FMUstate"]);
+        fmu.assert_refused((api.serialized_fmu_state_size)(fmu.c, foreign, &mut size), &["fmi2SerializedFMUstateSize"]);
         fmu.assert_refused(
-            (api.fmi2SerializedFMUstateSize)(fmu.c, foreign, &mut size),
-            &["fmi2SerializedFMUstateSize"],
-        );
-        fmu.assert_refused(
-            (api.fmi2SerializeFMUstate)(fmu.c, foreign, [0u8; 8].as_mut_ptr(), 8),
+            (api.serialize_fmu_state)(fmu.c, foreign, [0u8; 8].as_mut_ptr().cast(), 8),
             &["fmi2SerializeFMUstate"],
         );
-        fmu.assert_refused((api.fmi2FreeFMUstate)(fmu.c, &mut pointer), &["fmi2FreeFMUstate"]);
+        fmu.assert_refused((api.free_fmu_state)(fmu.c, &mut pointer), &["fmi2FreeFMUstate"]);
         // Reusing a foreign non-NULL pointer in fmi2GetFMUstate: refused, not overwritten.
-        fmu.assert_refused((api.fmi2GetFMUstate)(fmu.c, &mut pointer), &["fmi2GetFMUstate"]);
+        fmu.assert_refused((api.get_fmu_state)(fmu.c, &mut pointer), &["fmi2GetFMUstate"]);
     }
     assert_eq!(pointer, foreign);
     assert!(block.iter().all(|&w| w == 0), "the FMU wrote into a foreign state");
@@ -523,57 +442,57 @@ fn null_arrays_with_a_nonzero_count_are_refused_naming_function_and_argument() {
         let v = vrs.as_ptr();
         let o = orders.as_ptr();
         vec![
-            ("fmi2GetReal", "vr[]", Box::new(move |c| (api.fmi2GetReal)(c, ptr::null(), 2, r))),
-            ("fmi2GetReal", "value[]", Box::new(move |c| (api.fmi2GetReal)(c, v, 2, ptr::null_mut()))),
-            ("fmi2SetReal", "vr[]", Box::new(move |c| (api.fmi2SetReal)(c, ptr::null(), 2, r))),
-            ("fmi2SetReal", "value[]", Box::new(move |c| (api.fmi2SetReal)(c, v, 2, ptr::null()))),
-            ("fmi2GetInteger", "vr[]", Box::new(move |c| (api.fmi2GetInteger)(c, ptr::null(), 2, i))),
-            ("fmi2GetInteger", "value[]", Box::new(move |c| (api.fmi2GetInteger)(c, v, 2, ptr::null_mut()))),
-            ("fmi2SetInteger", "vr[]", Box::new(move |c| (api.fmi2SetInteger)(c, ptr::null(), 2, i))),
-            ("fmi2SetInteger", "value[]", Box::new(move |c| (api.fmi2SetInteger)(c, v, 2, ptr::null()))),
-            ("fmi2GetBoolean", "value[]", Box::new(move |c| (api.fmi2GetBoolean)(c, v, 2, ptr::null_mut()))),
-            ("fmi2SetBoolean", "vr[]", Box::new(move |c| (api.fmi2SetBoolean)(c, ptr::null(), 2, i))),
-            ("fmi2GetString", "value[]", Box::new(move |c| (api.fmi2GetString)(c, v, 2, ptr::null_mut()))),
-            ("fmi2SetString", "value[]", Box::new(move |c| (api.fmi2SetString)(c, v, 2, ptr::null()))),
-            ("fmi2SetDebugLogging", "categories", Box::new(move |c| (api.fmi2SetDebugLogging)(c, 1, 3, ptr::null()))),
+            ("fmi2GetReal", "vr[]", Box::new(move |c| (api.get_real)(c, ptr::null(), 2, r))),
+            ("fmi2GetReal", "value[]", Box::new(move |c| (api.get_real)(c, v, 2, ptr::null_mut()))),
+            ("fmi2SetReal", "vr[]", Box::new(move |c| (api.set_real)(c, ptr::null(), 2, r))),
+            ("fmi2SetReal", "value[]", Box::new(move |c| (api.set_real)(c, v, 2, ptr::null()))),
+            ("fmi2GetInteger", "vr[]", Box::new(move |c| (api.get_integer)(c, ptr::null(), 2, i))),
+            ("fmi2GetInteger", "value[]", Box::new(move |c| (api.get_integer)(c, v, 2, ptr::null_mut()))),
+            ("fmi2SetInteger", "vr[]", Box::new(move |c| (api.set_integer)(c, ptr::null(), 2, i))),
+            ("fmi2SetInteger", "value[]", Box::new(move |c| (api.set_integer)(c, v, 2, ptr::null()))),
+            ("fmi2GetBoolean", "value[]", Box::new(move |c| (api.get_boolean)(c, v, 2, ptr::null_mut()))),
+            ("fmi2SetBoolean", "vr[]", Box::new(move |c| (api.set_boolean)(c, ptr::null(), 2, i))),
+            ("fmi2GetString", "value[]", Box::new(move |c| (api.get_string)(c, v, 2, ptr::null_mut()))),
+            ("fmi2SetString", "value[]", Box::new(move |c| (api.set_string)(c, v, 2, ptr::null()))),
+            ("fmi2SetDebugLogging", "categories", Box::new(move |c| (api.set_debug_logging)(c, 1, 3, ptr::null()))),
             (
                 "fmi2SetRealInputDerivatives",
                 "order[]",
-                Box::new(move |c| (api.fmi2SetRealInputDerivatives)(c, v, 2, ptr::null(), r)),
+                Box::new(move |c| (api.set_real_input_derivatives)(c, v, 2, ptr::null(), r)),
             ),
             (
                 "fmi2SetRealInputDerivatives",
                 "value[]",
-                Box::new(move |c| (api.fmi2SetRealInputDerivatives)(c, v, 2, o, ptr::null())),
+                Box::new(move |c| (api.set_real_input_derivatives)(c, v, 2, o, ptr::null())),
             ),
             (
                 "fmi2GetRealOutputDerivatives",
                 "value[]",
-                Box::new(move |c| (api.fmi2GetRealOutputDerivatives)(c, v, 2, o, ptr::null_mut())),
+                Box::new(move |c| (api.get_real_output_derivatives)(c, v, 2, o, ptr::null_mut())),
             ),
             (
                 "fmi2GetDirectionalDerivative",
                 "vKnown_ref[]",
-                Box::new(move |c| (api.fmi2GetDirectionalDerivative)(c, v, 1, ptr::null(), 2, r, r)),
+                Box::new(move |c| (api.get_directional_derivative)(c, v, 1, ptr::null(), 2, r, r)),
             ),
             (
                 "fmi2GetDirectionalDerivative",
                 "dvUnknown[]",
-                Box::new(move |c| (api.fmi2GetDirectionalDerivative)(c, v, 1, v, 1, r, ptr::null_mut())),
+                Box::new(move |c| (api.get_directional_derivative)(c, v, 1, v, 1, r, ptr::null_mut())),
             ),
             (
                 "fmi2DeSerializeFMUstate",
                 "serializedState",
-                Box::new(move |c| (api.fmi2DeSerializeFMUstate)(c, ptr::null(), 100, &mut ptr::null_mut())),
+                Box::new(move |c| (api.deserialize_fmu_state)(c, ptr::null(), 100, &mut ptr::null_mut())),
             ),
-            ("fmi2GetFMUstate", "FMUstate", Box::new(move |c| (api.fmi2GetFMUstate)(c, ptr::null_mut()))),
-            ("fmi2GetStatus", "value", Box::new(move |c| (api.fmi2GetStatus)(c, 0, ptr::null_mut()))),
-            ("fmi2GetRealStatus", "value", Box::new(move |c| (api.fmi2GetRealStatus)(c, 2, ptr::null_mut()))),
+            ("fmi2GetFMUstate", "FMUstate", Box::new(move |c| (api.get_fmu_state)(c, ptr::null_mut()))),
+            ("fmi2GetStatus", "value", Box::new(move |c| (api.get_status)(c, 0, ptr::null_mut()))),
+            ("fmi2GetRealStatus", "value", Box::new(move |c| (api.get_real_status)(c, 2, ptr::null_mut()))),
         ]
     };
     for (function, argument, call) in &cases {
         // SAFETY: a live component.
-        unsafe { assert_eq!((api.fmi2Reset)(fmu.c), OK) };
+        unsafe { assert_eq!((api.reset)(fmu.c), OK) };
         fmu.initialize([0.0; 4]);
         fmu.clear_log();
         fmu.assert_refused(call(fmu.c), &[function, argument]);
@@ -581,11 +500,11 @@ fn null_arrays_with_a_nonzero_count_are_refused_naming_function_and_argument() {
     // A NULL array with a zero count is no error.
     // SAFETY: nothing is read through NULL with a zero count.
     unsafe {
-        assert_eq!((api.fmi2Reset)(fmu.c), OK);
+        assert_eq!((api.reset)(fmu.c), OK);
         fmu.initialize([0.0; 4]);
-        assert_eq!((api.fmi2GetReal)(fmu.c, ptr::null(), 0, ptr::null_mut()), OK);
-        assert_eq!((api.fmi2SetReal)(fmu.c, ptr::null(), 0, ptr::null()), OK);
-        assert_eq!((api.fmi2SetDebugLogging)(fmu.c, 1, 0, ptr::null()), OK);
+        assert_eq!((api.get_real)(fmu.c, ptr::null(), 0, ptr::null_mut()), OK);
+        assert_eq!((api.set_real)(fmu.c, ptr::null(), 0, ptr::null()), OK);
+        assert_eq!((api.set_debug_logging)(fmu.c, 1, 0, ptr::null()), OK);
     }
 }
 
@@ -617,21 +536,21 @@ fn unknown_value_references_are_refused_by_every_getter_and_setter_naming_the_re
             // SAFETY: arrays of two.
             let status = unsafe {
                 match function {
-                    "fmi2GetReal" => (api.fmi2GetReal)(fmu.c, vrs.as_ptr(), 2, reals.as_mut_ptr()),
-                    "fmi2GetInteger" => (api.fmi2GetInteger)(fmu.c, [bad].as_ptr(), 1, ints.as_mut_ptr()),
-                    "fmi2GetBoolean" => (api.fmi2GetBoolean)(fmu.c, [bad].as_ptr(), 1, ints.as_mut_ptr()),
-                    "fmi2GetString" => (api.fmi2GetString)(fmu.c, [bad].as_ptr(), 1, strings.as_mut_ptr()),
-                    "fmi2SetReal" => (api.fmi2SetReal)(fmu.c, vrs.as_ptr(), 2, reals.as_ptr()),
-                    "fmi2SetInteger" => (api.fmi2SetInteger)(fmu.c, [bad].as_ptr(), 1, ints.as_ptr()),
-                    "fmi2SetBoolean" => (api.fmi2SetBoolean)(fmu.c, [bad].as_ptr(), 1, ints.as_ptr()),
-                    "fmi2SetString" => (api.fmi2SetString)(fmu.c, [bad].as_ptr(), 1, [s].as_ptr()),
+                    "fmi2GetReal" => (api.get_real)(fmu.c, vrs.as_ptr(), 2, reals.as_mut_ptr()),
+                    "fmi2GetInteger" => (api.get_integer)(fmu.c, [bad].as_ptr(), 1, ints.as_mut_ptr()),
+                    "fmi2GetBoolean" => (api.get_boolean)(fmu.c, [bad].as_ptr(), 1, ints.as_mut_ptr()),
+                    "fmi2GetString" => (api.get_string)(fmu.c, [bad].as_ptr(), 1, strings.as_mut_ptr()),
+                    "fmi2SetReal" => (api.set_real)(fmu.c, vrs.as_ptr(), 2, reals.as_ptr()),
+                    "fmi2SetInteger" => (api.set_integer)(fmu.c, [bad].as_ptr(), 1, ints.as_ptr()),
+                    "fmi2SetBoolean" => (api.set_boolean)(fmu.c, [bad].as_ptr(), 1, ints.as_ptr()),
+                    "fmi2SetString" => (api.set_string)(fmu.c, [bad].as_ptr(), 1, [s].as_ptr()),
                     "fmi2SetRealInputDerivatives" => {
-                        (api.fmi2SetRealInputDerivatives)(fmu.c, vrs.as_ptr(), 2, [1, 1].as_ptr(), reals.as_ptr())
+                        (api.set_real_input_derivatives)(fmu.c, vrs.as_ptr(), 2, [1, 1].as_ptr(), reals.as_ptr())
                     }
                     "fmi2GetRealOutputDerivatives" => {
-                        (api.fmi2GetRealOutputDerivatives)(fmu.c, [bad].as_ptr(), 1, [1].as_ptr(), reals.as_mut_ptr())
+                        (api.get_real_output_derivatives)(fmu.c, [bad].as_ptr(), 1, [1].as_ptr(), reals.as_mut_ptr())
                     }
-                    _ => (api.fmi2GetDirectionalDerivative)(
+                    _ => (api.get_directional_derivative)(
                         fmu.c,
                         [bad].as_ptr(),
                         1,
@@ -660,27 +579,24 @@ fn a_value_reference_of_another_type_is_refused_naming_the_variable() {
     let mut string = [ptr::null::<c_char>()];
     // SAFETY: arrays of one.
     unsafe {
-        fmu.assert_refused((api.fmi2GetInteger)(fmu.c, &rf, 1, int.as_mut_ptr()), &["fmi2GetInteger", "RF", "Real"]);
+        fmu.assert_refused((api.get_integer)(fmu.c, &rf, 1, int.as_mut_ptr()), &["fmi2GetInteger", "RF", "Real"]);
         fmu.assert_refused(
-            (api.fmi2GetReal)(fmu.c, &suspension, 1, real.as_mut_ptr()),
+            (api.get_real)(fmu.c, &suspension, 1, real.as_mut_ptr()),
             &["fmi2GetReal", "rearSuspension"],
         );
-        fmu.assert_refused((api.fmi2GetBoolean)(fmu.c, &rf, 1, int.as_mut_ptr()), &["fmi2GetBoolean", "RF"]);
-        fmu.assert_refused((api.fmi2GetString)(fmu.c, &rf, 1, string.as_mut_ptr()), &["fmi2GetString", "RF"]);
-        assert_eq!((api.fmi2Reset)(fmu.c), OK);
-        fmu.assert_refused(
-            (api.fmi2SetReal)(fmu.c, &suspension, 1, [2.0].as_ptr()),
-            &["fmi2SetReal", "rearSuspension"],
-        );
-        assert_eq!((api.fmi2Reset)(fmu.c), OK);
-        fmu.assert_refused((api.fmi2SetInteger)(fmu.c, &rf, 1, [7].as_ptr()), &["fmi2SetInteger", "RF"]);
+        fmu.assert_refused((api.get_boolean)(fmu.c, &rf, 1, int.as_mut_ptr()), &["fmi2GetBoolean", "RF"]);
+        fmu.assert_refused((api.get_string)(fmu.c, &rf, 1, string.as_mut_ptr()), &["fmi2GetString", "RF"]);
+        assert_eq!((api.reset)(fmu.c), OK);
+        fmu.assert_refused((api.set_real)(fmu.c, &suspension, 1, [2.0].as_ptr()), &["fmi2SetReal", "rearSuspension"]);
+        assert_eq!((api.reset)(fmu.c), OK);
+        fmu.assert_refused((api.set_integer)(fmu.c, &rf, 1, [7].as_ptr()), &["fmi2SetInteger", "RF"]);
         // Read back (getters work after an error): nothing changed.
         assert_eq!(fmu.reals(&[rf]), [0.5e6]);
         assert_eq!(fmu.get_integer(&[suspension]), (OK, vec![1]));
-        assert_eq!((api.fmi2Reset)(fmu.c), OK);
-        fmu.assert_refused((api.fmi2SetBoolean)(fmu.c, &rf, 1, [1].as_ptr()), &["fmi2SetBoolean", "RF"]);
-        assert_eq!((api.fmi2Reset)(fmu.c), OK);
-        fmu.assert_refused((api.fmi2SetString)(fmu.c, &rf, 1, [c"1".as_ptr()].as_ptr()), &["fmi2SetString", "RF"]);
+        assert_eq!((api.reset)(fmu.c), OK);
+        fmu.assert_refused((api.set_boolean)(fmu.c, &rf, 1, [1].as_ptr()), &["fmi2SetBoolean", "RF"]);
+        assert_eq!((api.reset)(fmu.c), OK);
+        fmu.assert_refused((api.set_string)(fmu.c, &rf, 1, [c"1".as_ptr()].as_ptr()), &["fmi2SetString", "RF"]);
     }
 }
 
@@ -698,7 +614,7 @@ fn non_finite_inputs_and_parameters_are_refused_and_the_old_value_stays() {
                     continue;
                 }
                 // SAFETY: a live component.
-                unsafe { assert_eq!((fmu.api.fmi2Reset)(fmu.c), OK) };
+                unsafe { assert_eq!((fmu.api.reset)(fmu.c), OK) };
                 if running {
                     fmu.initialize([0.0; 4]);
                 }
@@ -722,7 +638,7 @@ fn out_of_range_parameters_are_refused_naming_parameter_and_range() {
         let outside = [min - 1e-6 * min.abs().max(1.0), max + 1e-6 * max.abs().max(1.0), -1e300, 1e300];
         for bad in outside.into_iter().filter(|&x| x < min || x > max) {
             // SAFETY: a live component.
-            unsafe { assert_eq!((fmu.api.fmi2Reset)(fmu.c), OK) };
+            unsafe { assert_eq!((fmu.api.reset)(fmu.c), OK) };
             fmu.clear_log();
             let status = fmu.set_real(&[v.vr], &[bad]);
             let log = fmu.log();
@@ -740,7 +656,7 @@ fn out_of_range_parameters_are_refused_naming_parameter_and_range() {
     for (name, values) in [("rearSuspension", [0, 3, -1, i32::MAX]), ("integrator", [0, 3, i32::MIN, 100])] {
         for bad in values {
             // SAFETY: a live component.
-            unsafe { assert_eq!((fmu.api.fmi2Reset)(fmu.c), OK) };
+            unsafe { assert_eq!((fmu.api.reset)(fmu.c), OK) };
             fmu.clear_log();
             fmu.assert_refused(fmu.set_integer(&[vr(name)], &[bad]), &["fmi2SetInteger", name]);
             assert_eq!(fmu.get_integer(&[vr(name)]), (OK, vec![1]));
@@ -750,7 +666,7 @@ fn out_of_range_parameters_are_refused_naming_parameter_and_range() {
     assert!(cases > 150, "{cases}");
     // During the run: RF (the tunable parameter) out of range is refused and RF stays.
     // SAFETY: a live component.
-    unsafe { assert_eq!((fmu.api.fmi2Reset)(fmu.c), OK) };
+    unsafe { assert_eq!((fmu.api.reset)(fmu.c), OK) };
     fmu.initialize([0.0; 4]);
     assert_eq!(fmu.set_real(&[vr("RF")], &[2e6]), OK);
     fmu.assert_refused(fmu.set_real(&[vr("RF")], &[1e10]), &["RF", "1000000000"]);
@@ -787,7 +703,7 @@ fn bad_step_sizes_and_times_are_refused_and_the_state_does_not_move() {
         // Getters work, stepping does not until fmi2Reset.
         assert_eq!(fmu.do_step(2.0 * H, H), ERROR);
         // SAFETY: a live component.
-        unsafe { assert_eq!((fmu.api.fmi2Reset)(fmu.c), OK) };
+        unsafe { assert_eq!((fmu.api.reset)(fmu.c), OK) };
         fmu.initialize([0.0; 4]);
         assert_eq!(fmu.do_step(0.0, H), OK);
     }
@@ -938,7 +854,7 @@ fn a_hostile_state_with_an_impossible_phase_is_refused() {
         let fmu = Fmu::new("phase");
         if fmu.restore(&hostile.build()) == OK {
             // SAFETY: a live component.
-            let reset = unsafe { (fmu.api.fmi2Reset)(fmu.c) };
+            let reset = unsafe { (fmu.api.reset)(fmu.c) };
             problems.push(format!("state {state} accepted (fmi2Reset then returns {reset})"));
         }
     }
@@ -977,7 +893,7 @@ fn printf_directives_in_names_and_messages_reach_the_logger_verbatim() {
     let api = fmu.api;
     let category = CString::new("%s%n-category").unwrap();
     // SAFETY: one category string that lives through the call.
-    let status = unsafe { (api.fmi2SetDebugLogging)(fmu.c, 1, 1, [category.as_ptr()].as_ptr()) };
+    let status = unsafe { (api.set_debug_logging)(fmu.c, 1, 1, [category.as_ptr()].as_ptr()) };
     assert_eq!(status, WARNING);
     assert_eq!(fmu.do_step(0.0, H), ERROR);
     // An unknown reference's message, and a range message.
@@ -1000,11 +916,11 @@ fn printf_directives_in_names_and_messages_reach_the_logger_verbatim() {
         allocate_memory: None,
         free_memory: None,
         step_finished: None,
-        environment: &*sink as *const Sink as *mut c_void,
+        component_environment: &*sink as *const Sink as *mut c_void,
     };
     let guid = c"{%s%n%s%n}";
     // SAFETY: valid strings and callbacks.
-    let c = unsafe { (api.fmi2Instantiate)(c"%n".as_ptr(), 1, guid.as_ptr(), ptr::null(), &callbacks, 0, 1) };
+    let c = unsafe { (api.instantiate)(c"%n".as_ptr(), 1, guid.as_ptr(), ptr::null(), &callbacks, 0, 1) };
     assert!(c.is_null());
     let log = sink.lock().unwrap().clone();
     assert!(log.iter().any(|r| r.message.contains("{%s%n%s%n}") && r.format.contains("{%%s%%n%%s%%n}")), "{log:#?}");
@@ -1061,11 +977,11 @@ fn after_an_error_only_getters_reset_and_states_work() {
     for _ in 0..3 {
         assert_eq!(fmu.do_step(4.0 * H, H), ERROR);
         assert_eq!(fmu.set_real(&[vr("q1")], &[0.0]), ERROR);
-        assert_eq!(fmu.call(api.fmi2Terminate), ERROR);
-        assert_eq!(fmu.call(api.fmi2EnterInitializationMode), ERROR);
+        assert_eq!(fmu.call(api.terminate), ERROR);
+        assert_eq!(fmu.call(api.enter_initialization_mode), ERROR);
         assert_eq!(fmu.reals(&observed()), before, "a refused call changed what the getters read");
     }
-    assert_eq!(fmu.call(api.fmi2Reset), OK);
+    assert_eq!(fmu.call(api.reset), OK);
     fmu.initialize(road(0.0));
     assert_eq!(fmu.do_step(0.0, H), OK);
 }
@@ -1144,7 +1060,7 @@ fn fuzz_regressions_replay() {
             "{name}: a panic was caught: {:#?}",
             fmu.log()
         );
-        assert_eq!(fmu.call(fmu.api.fmi2Reset), OK, "{name}: fmi2Reset does not recover");
+        assert_eq!(fmu.call(fmu.api.reset), OK, "{name}: fmi2Reset does not recover");
         fmu.initialize([0.0; 4]);
         assert_eq!(fmu.do_step(0.0, H), OK, "{name}");
         replayed += 1;
@@ -1226,10 +1142,10 @@ fn load_unload_cycles_child() {
     let path = common::cdylib();
     let cycles = if long() { 1_000 } else { 200 };
     let cycle = || {
-        let api = Api::load(path);
+        let (handle, api) = load(path);
         life(api);
         // SAFETY: nothing of the library is used after this.
-        unsafe { libc::dlclose(api.handle as *mut c_void) };
+        unsafe { libc::dlclose(handle) };
         assert!(!is_loaded(path), "dlclose left the library loaded");
     };
     (0..20).for_each(|_| cycle());
@@ -1259,18 +1175,6 @@ fn check_growth(what: &str, cycles: usize, mut cycle: impl FnMut(usize)) {
     );
     assert!(heap_after <= heap + 64 * 1024, "the heap grew by {} bytes in {cycles} cycles", heap_after - heap);
     assert!(rss_after <= rss + 2048, "RSS grew by {} KiB in {cycles} cycles", rss_after - rss);
-}
-
-fn is_loaded(path: &Path) -> bool {
-    let path = CString::new(path.as_os_str().as_bytes()).unwrap();
-    // SAFETY: RTLD_NOLOAD only looks the library up; a handle it returns is closed at once.
-    unsafe {
-        let handle = libc::dlopen(path.as_ptr(), libc::RTLD_NOW | libc::RTLD_NOLOAD);
-        if !handle.is_null() {
-            libc::dlclose(handle);
-        }
-        !handle.is_null()
-    }
 }
 
 /// Runs the ignored test `name` of this binary alone in a child process, with glibc's
@@ -1600,11 +1504,11 @@ fn a_huge_finite_input_is_refused_or_stays_finite() {
     let fmu = Fmu::new("huge input");
     // SAFETY: a live component.
     unsafe {
-        assert_eq!((fmu.api.fmi2SetupExperiment)(fmu.c, 0, 0.0, 0.0, 0, 0.0), OK);
-        assert_eq!((fmu.api.fmi2EnterInitializationMode)(fmu.c), OK);
+        assert_eq!((fmu.api.setup_experiment)(fmu.c, 0, 0.0, 0.0, 0, 0.0), OK);
+        assert_eq!((fmu.api.enter_initialization_mode)(fmu.c), OK);
     }
     let status = fmu.set_real(&[vr("q1")], &[-3.5e305]);
-    let exit = fmu.call(fmu.api.fmi2ExitInitializationMode);
+    let exit = fmu.call(fmu.api.exit_initialization_mode);
     let (read, values) = fmu.get_real(&observed());
     let bad: Vec<&str> =
         observed().iter().zip(&values).filter(|(_, v)| !v.is_finite()).map(|(&r, _)| variable(r).name).collect();
@@ -1655,9 +1559,9 @@ fn a_time_half_a_second_off_is_refused_late_in_a_long_run() {
     let fmu = Fmu::new("late");
     // SAFETY: a live component.
     unsafe {
-        assert_eq!((fmu.api.fmi2SetupExperiment)(fmu.c, 0, 0.0, 1e9, 0, 0.0), OK);
-        assert_eq!((fmu.api.fmi2EnterInitializationMode)(fmu.c), OK);
-        assert_eq!((fmu.api.fmi2ExitInitializationMode)(fmu.c), OK);
+        assert_eq!((fmu.api.setup_experiment)(fmu.c, 0, 0.0, 1e9, 0, 0.0), OK);
+        assert_eq!((fmu.api.enter_initialization_mode)(fmu.c), OK);
+        assert_eq!((fmu.api.exit_initialization_mode)(fmu.c), OK);
     }
     assert_eq!(fmu.do_step(1e9, H), OK);
     let status = fmu.do_step(1e9 + H + 0.5, H);
@@ -1726,14 +1630,14 @@ fn bug_a_huge_directional_derivative_seed_gives_nan_with_ok() {
     let fmu = Fmu::new("seed");
     // SAFETY: a live component.
     unsafe {
-        assert_eq!((fmu.api.fmi2SetupExperiment)(fmu.c, 0, 0.0, 0.0, 0, 0.0), OK);
-        assert_eq!((fmu.api.fmi2EnterInitializationMode)(fmu.c), OK);
+        assert_eq!((fmu.api.setup_experiment)(fmu.c, 0, 0.0, 0.0, 0, 0.0), OK);
+        assert_eq!((fmu.api.enter_initialization_mode)(fmu.c), OK);
     }
     let (unknowns, knowns) = ([vr("body_z"), vr("floor_acc_z"), vr("p1_rl")], [vr("q3")]);
     let mut out = [0.0; 3];
     // SAFETY: arrays of the counts given.
     let status = unsafe {
-        (fmu.api.fmi2GetDirectionalDerivative)(
+        (fmu.api.get_directional_derivative)(
             fmu.c,
             unknowns.as_ptr(),
             3,

@@ -3,25 +3,10 @@
 
 mod common;
 
-use std::ffi::CString;
-use std::os::unix::ffi::OsStrExt;
-
 use vehicle_cargo::package::GUID;
+use xtask::host::raw::is_loaded;
 use xtask::host::{Instance, Library, Status};
 use xtask::model::{vr, INPUTS, OUTPUTS};
-
-/// Whether the dynamic loader still has the library mapped.
-fn is_loaded(path: &std::path::Path) -> bool {
-    let path = CString::new(path.as_os_str().as_bytes()).unwrap();
-    // SAFETY: RTLD_NOLOAD only looks the library up; a handle it returns is closed at once.
-    unsafe {
-        let handle = libc::dlopen(path.as_ptr(), libc::RTLD_NOW | libc::RTLD_NOLOAD);
-        if !handle.is_null() {
-            libc::dlclose(handle);
-        }
-        !handle.is_null()
-    }
-}
 
 #[test]
 fn hundred_load_instantiate_step_unload_cycles() {
