@@ -6,6 +6,8 @@ input value is held over which step, and can read locals as well as outputs.
 import os
 import pathlib
 import shutil
+import subprocess
+import sysconfig
 import tempfile
 
 import fmpy
@@ -20,13 +22,31 @@ INPUTS = ("q1", "q2", "q3", "q4")
 RECORDED = rm.OUTPUT_NAMES + rm.PRESSURE_NAMES + rm.H_NAMES + rm.DOF_NAMES + rm.VEL_NAMES
 
 
+def packed(path, variable):
+    """`path` as a string, or the test fails with how to make it (or where else to look)."""
+    path = pathlib.Path(path).resolve()
+    if not path.is_file():
+        pytest.fail(f"{path} missing: `cargo xtask fmu` packs it (or set {variable})", pytrace=False)
+    return str(path)
+
+
+def fmutool_check(fmu, cwd):
+    """fmu-manipulation-toolbox's `fmutool -check` on `fmu`: it exits 0, reports no ERROR, and
+    both of its passes ran (an empty output would pass the first two)."""
+    fmutool = pathlib.Path(sysconfig.get_path("scripts")) / "fmutool"
+    assert fmutool.is_file(), f"{fmutool} missing: fmu-tests/requirements.txt installs fmu-manipulation-toolbox"
+    done = subprocess.run([str(fmutool), "-input", fmu, "-check"], capture_output=True, text=True,
+                          cwd=cwd, timeout=300)
+    output = done.stdout + done.stderr
+    print(output)
+    assert done.returncode == 0, f"fmutool exited {done.returncode} (7: errors found):\n{output}"
+    assert "ERROR" not in output, output
+    assert "compliant with FMI-2.0" in output and "No semantic error" in output, output
+
+
 @pytest.fixture(scope="session")
 def fmu_path():
-    path = pathlib.Path(os.environ.get("VEHICLECARGO_FMU", DEFAULT_FMU)).resolve()
-    if not path.is_file():
-        pytest.fail(f"FMU not found at {path}: build it with `cargo xtask fmu` "
-                    "or point VEHICLECARGO_FMU at it", pytrace=False)
-    return str(path)
+    return packed(os.environ.get("VEHICLECARGO_FMU", DEFAULT_FMU), "VEHICLECARGO_FMU")
 
 
 @pytest.fixture(scope="session")

@@ -1,9 +1,7 @@
 """The FMU in importers other than fmpy: fmu-manipulation-toolbox's checker, and libcosim (the
 Open Simulation Platform's C++ master, with its own FMI Library) running two instances at once.
 """
-import pathlib
 import subprocess
-import sysconfig
 
 import numpy as np
 import pytest
@@ -11,7 +9,7 @@ import pytest
 import reference_model as rm
 import road_system
 import signals
-from conftest import INPUTS
+from conftest import INPUTS, fmutool_check
 
 H = 0.0025
 STEP_NS = 2_500_000            # libcosim counts time in integer nanoseconds
@@ -19,17 +17,7 @@ OUTPUTS = rm.OUTPUT_NAMES
 
 
 def test_fmutool_check_reports_no_error(fmu_path, tmp_path):
-    fmutool = pathlib.Path(sysconfig.get_path("scripts")) / "fmutool"
-    assert fmutool.is_file(), f"{fmutool} missing: fmu-tests/requirements.txt installs fmu-manipulation-toolbox"
-    done = subprocess.run([str(fmutool), "-input", fmu_path, "-check"], capture_output=True, text=True,
-                          cwd=tmp_path, timeout=300)
-    output = done.stdout + done.stderr
-    print(output)
-    assert done.returncode == 0, f"fmutool exited {done.returncode} (7: errors found):\n{output}"
-    assert "ERROR" not in output, output
-    # Both check passes ran (an empty output would pass the lines above).
-    assert "compliant with FMI-2.0" in output, output
-    assert "No semantic error" in output, output
+    fmutool_check(fmu_path, tmp_path)
 
 
 @pytest.fixture(scope="module")

@@ -4,9 +4,6 @@ independence of the communication step, the shapes of the events, and its FMU st
 
 The FMU comes from ROADPROFILE_FMU (set by `cargo xtask test`), else target/fmu/RoadProfile.fmu.
 """
-import pathlib
-import subprocess
-import sysconfig
 import zipfile
 
 import numpy as np
@@ -15,6 +12,7 @@ import scipy.signal
 from fmpy.validation import validate_fmu
 
 import road_system as rs
+from conftest import fmutool_check, packed
 from road_system import QS, Slave
 
 N0, NC = 0.1, 0.011                    # ISO 8608 reference and MODEL.md's low cut-off, cycles/m
@@ -29,10 +27,7 @@ def gd_n0(road_class):
 
 @pytest.fixture(scope="module")
 def fmu():
-    path = pathlib.Path(rs.road_profile_fmu())
-    if not path.is_file():
-        pytest.fail(f"{path} missing: `cargo xtask fmu` packs it (or set ROADPROFILE_FMU)", pytrace=False)
-    return str(path)
+    return packed(rs.road_profile_fmu(), "ROADPROFILE_FMU")
 
 
 def drive(fmu, start, steps, speeds=None, accelerations=None, read=QS + ("distance",)):
@@ -63,14 +58,7 @@ def test_fmpy_validates_the_fmu(fmu):
 
 
 def test_fmutool_check_reports_no_error(fmu, tmp_path):
-    fmutool = pathlib.Path(sysconfig.get_path("scripts")) / "fmutool"
-    assert fmutool.is_file(), f"{fmutool} missing: fmu-tests/requirements.txt installs fmu-manipulation-toolbox"
-    done = subprocess.run([str(fmutool), "-input", fmu, "-check"], capture_output=True, text=True,
-                          cwd=tmp_path, timeout=300)
-    output = done.stdout + done.stderr
-    assert done.returncode == 0, f"fmutool exited {done.returncode} (7: errors found):\n{output}"
-    assert "ERROR" not in output, output
-    assert "compliant with FMI-2.0" in output and "No semantic error" in output, output
+    fmutool_check(fmu, tmp_path)
 
 
 def test_archive_layout_matches_vehicle_cargo(fmu):

@@ -12,6 +12,7 @@ import pytest
 from fmpy.ssp.ssd import read_ssd
 
 import road_system as rs
+from conftest import packed
 from road_system import OUTPUTS, QS
 
 H = 0.0025
@@ -21,10 +22,7 @@ TOLERANCE = 1e-9        # m/s2, rad/s2 (the runs are in fact bit-identical)
 
 @pytest.fixture(scope="module")
 def ssp():
-    path = pathlib.Path(rs.ssp_file())
-    if not path.is_file():
-        pytest.fail(f"{path} missing: `cargo xtask fmu` packs it (or set ROADTRUCK_SSP)", pytrace=False)
-    return str(path)
+    return packed(rs.ssp_file(), "ROADTRUCK_SSP")
 
 
 def assert_matches(run, reference):

@@ -673,6 +673,18 @@ def _axis(name, spec, where, fmu, check):
     return converted
 
 
+def _require_file(check, key, file, packed_dir, what):
+    """Stops at a `key` that names no file (`file` None: it must be `what`) or a missing one;
+    for a missing file in `packed_dir`, says what packs it."""
+    if file is None:
+        check.error(key, f"must be {what}")
+        check.raise_if_any()
+    if not file.is_file():
+        hint = " (`cargo xtask fmu` packs it)" if file.parent == packed_dir else ""
+        check.error(key, f"{file} does not exist{hint}")
+        check.raise_if_any()
+
+
 def load(path, fmu=None, target_dir=None):
     """Reads and checks the config at `path`; returns the Plan. `fmu` overrides the config's FMU
     (or its SSP, for a config with `system`), `target_dir` the cargo target folder (default
@@ -700,25 +712,15 @@ def load(path, fmu=None, target_dir=None):
             check.error("system", "give either fmu (one FMU) or system (an SSP), not both")
             check.raise_if_any()
         fmu_path = pathlib.Path(fmu).resolve() if fmu else resolve_system(data["system"], path, target_dir)
-        if fmu_path is None:
-            check.error("system", "must be a system name (road_truck) or a path to a .ssp file")
-            check.raise_if_any()
-        if not fmu_path.is_file():
-            hint = " (`cargo xtask fmu` packs it)" if fmu_path.parent == target_dir / "ssp" else ""
-            check.error("system", f"{fmu_path} does not exist{hint}")
-            check.raise_if_any()
+        _require_file(check, "system", fmu_path, target_dir / "ssp",
+                      "a system name (road_truck) or a path to a .ssp file")
         loaded = _system(fmu_path, check)
         check.raise_if_any()
         md, road_md, system = loaded
     else:
         fmu_path = resolve_fmu(data, path, target_dir, fmu)
-        if fmu_path is None:
-            check.error("fmu", "must be an FMU name (VehicleCargo) or a path to a .fmu file")
-            check.raise_if_any()
-        if not fmu_path.is_file():
-            hint = " (`cargo xtask fmu` packs it)" if fmu_path.parent == target_dir / "fmu" else ""
-            check.error("fmu", f"{fmu_path} does not exist{hint}")
-            check.raise_if_any()
+        _require_file(check, "fmu", fmu_path, target_dir / "fmu",
+                      "an FMU name (VehicleCargo) or a path to a .fmu file")
         try:
             md = fmpy.read_model_description(str(fmu_path))
         except Exception as e:   # noqa: BLE001 - any reason the archive is unusable
