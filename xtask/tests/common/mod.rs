@@ -5,22 +5,31 @@ use std::process::Command;
 use std::sync::OnceLock;
 
 /// Builds `libvehicle_cargo.so` into the profile directory this test binary runs from
-/// (`<target>/<profile>/deps/<test>`), so it matches the sources of the linked rlib.
+/// (`<target>[/<triple>]/<profile>/deps/<test>`), so it matches the sources of the linked rlib
+/// and is built with the same flags.
 pub fn cdylib() -> &'static Path {
     static LIBRARY: OnceLock<PathBuf> = OnceLock::new();
     LIBRARY.get_or_init(|| {
         let executable = std::env::current_exe().expect("the test knows its executable");
         let profile_dir = executable.parent().and_then(Path::parent).expect("<target>/<profile>/deps");
-        let target_dir = profile_dir.parent().expect("<target>/<profile>");
         let profile = match profile_dir.file_name().and_then(|name| name.to_str()) {
             Some("debug") => "dev",
             Some(name) => name,
             None => panic!("unexpected test location {}", executable.display()),
         };
+        // With `--target <triple>` (as sanitizer runs need, so that RUSTFLAGS skip the proc
+        // macros) the profile directory is <target>/<triple>/<profile>: build the same way.
+        let parent = profile_dir.parent().expect("<target>/<profile>");
+        let host_triple = format!("{}-unknown-linux-gnu", std::env::consts::ARCH);
+        let (target_dir, triple) = match parent.parent() {
+            Some(root) if parent.file_name() == Some(host_triple.as_ref()) => (root, Some(host_triple.as_str())),
+            _ => (parent, None),
+        };
         let status = Command::new(env!("CARGO"))
             .args(["build", "--quiet", "-p", "vehicle-cargo", "--lib", "--profile", profile])
             .arg("--target-dir")
             .arg(target_dir)
+            .args(triple.iter().flat_map(|triple| ["--target", triple]))
             .current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
             .status()
             .expect("cargo starts");
