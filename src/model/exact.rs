@@ -39,7 +39,8 @@ impl ExactStep {
         columns.iter().all(|v| v.is_finite()).then_some(ExactStep { h, columns })
     }
 
-    /// Advances x in place over one step; `scratch` holds the old state (no allocation).
+    /// Advances x in place over one step; `scratch` is left holding the old state (no
+    /// allocation), which `Simulation::step` restores when the new one is not finite.
     pub fn advance(&self, x: &mut DVector<f64>, scratch: &mut DVector<f64>, q0: &Inputs, slope: &Inputs) {
         let n = x.len();
         scratch.copy_from(x);

@@ -12,6 +12,17 @@ use std::sync::Arc;
 /// How many step sizes keep their discretization.
 const CACHED_STEP_SIZES: usize = 4;
 
+/// The largest magnitude of a state value (m, rad, m/s, rad/s, MPa). Inputs within their ±10 m
+/// keep the linear model far below it, and below it every output is finite (no gain of the
+/// model comes near 1e300). Steps and restored states are held to the same bound, so every
+/// state a step reaches can be saved and restored.
+pub const MAX_STATE: f64 = 1e6;
+
+/// Finite and within ±MAX_STATE (NaN fails the comparison).
+fn within_bounds(x: &[f64]) -> bool {
+    x.iter().all(|v| v.abs() <= MAX_STATE)
+}
+
 /// The model and its discretizations never change once built, so clones (saved FMU states,
 /// probes) share them: a clone copies the state, not the matrices.
 #[derive(Clone, Debug)]
@@ -19,7 +30,8 @@ pub struct Simulation {
     params: Params,
     ss: Arc<StateSpace>,
     x: DVector<f64>,
-    /// Buffers of the stepping path, so that a step does not allocate.
+    /// Buffers of the stepping path, so that a step does not allocate; `scratch` holds the
+    /// state before the step, for putting it back when the step fails.
     scratch: DVector<f64>,
     stages: Stages,
     /// Discretizations of the last few step sizes, newest last: masters alternate step sizes
@@ -72,10 +84,14 @@ impl Simulation {
         &self.x
     }
 
-    /// Replaces the state (a restored FMU state, or a probe of the linear map).
+    /// Replaces the state (a restored FMU state, or a probe of the linear map); one outside
+    /// ±MAX_STATE is no state this model reaches, so it is refused as `step` refuses it.
     pub fn set_state(&mut self, x: &[f64]) -> Result<(), String> {
         if x.len() != self.x.len() {
             return Err(format!("a state of {} values does not fit a model of {} states", x.len(), self.x.len()));
+        }
+        if !within_bounds(x) {
+            return Err(format!("a state value beyond ±{MAX_STATE} (or not finite): not a state of this model"));
         }
         self.x.copy_from_slice(x);
         Ok(())
@@ -97,7 +113,8 @@ impl Simulation {
     /// Advances by h with inputs q(τ) = q0 + τ·slope.
     /// A step that cannot be taken (its discretization overflows, or RK4 would need too many
     /// sub-steps) is refused before the state changes; a state that is no longer finite after
-    /// it (inputs far beyond the linear range) is reported, never returned silently.
+    /// it (inputs far beyond the linear range) is reported, never returned silently, and the
+    /// state goes back to where it was, so what is read after the error is the last good point.
     pub fn step(&mut self, h: f64, q0: &Inputs, slope: &Inputs) -> Result<(), String> {
         match self.params.integrator {
             Integrator::Exact => {
@@ -117,13 +134,17 @@ impl Simulation {
             }
             Integrator::Rk4 => {
                 rk4::check_substeps(h, self.params.rk4_step)?;
+                self.scratch.copy_from(&self.x);
                 rk4::advance(&self.ss, &mut self.x, h, self.params.rk4_step, q0, slope, &mut self.stages)
             }
         }
-        match self.x.iter().sum::<f64>().is_finite() {
-            true => Ok(()),
-            false => Err("the state is no longer finite: the inputs are far beyond the model's linear range".into()),
+        if within_bounds(self.x.as_slice()) {
+            return Ok(());
         }
+        self.x.copy_from(&self.scratch);
+        Err(format!(
+            "the state would leave ±{MAX_STATE}: the inputs (or their derivatives) are far beyond the model's linear range"
+        ))
     }
 
     /// Z̈ of the sprung degrees of freedom (index `dof − dof::SEAT`) for the current inputs.
@@ -238,6 +259,22 @@ mod tests {
         // Only rounding may move it: the conserved pneumatic mode must not let the state wander.
         let drift = (sim.state() - &start).amax() / start.amax();
         assert!(drift < 1e-9, "{drift}");
+    }
+
+    /// K13: a slope of −9e307 m/s (finite, so accepted) overflows the state; the step is an
+    /// error and the state is the one before it, with either integrator.
+    #[test]
+    fn a_step_that_overflows_leaves_the_state_where_it_was() {
+        for integrator in [Integrator::Exact, Integrator::Rk4] {
+            let q = Inputs::from_column_slice(&[0.01, 0.0, -0.02, 0.0]);
+            let mut sim = Simulation::at_equilibrium(Params { integrator, ..Params::default() }, &q).unwrap();
+            sim.step(0.0025, &q, &Inputs::zeros()).unwrap();
+            let before = sim.state().clone();
+            let slope = Inputs::from_column_slice(&[0.0, -9e307, 0.0, 0.0]);
+            let error = sim.step(0.0025, &q, &slope).unwrap_err();
+            assert!(error.contains("far beyond the model's linear range"), "{integrator:?}: {error}");
+            assert_eq!(sim.state(), &before, "{integrator:?}");
+        }
     }
 
     #[test]

@@ -362,12 +362,7 @@ impl Model for VehicleCargo {
         let running = input.u8()? != 0;
         if input.u8()? != 0 {
             let x = input.f64s()?;
-            if x.iter().any(|v| !v.is_finite() || v.abs() > MAX_STATE) {
-                return Err(format!(
-                    "the serialized state holds a state value beyond ±{MAX_STATE}: not a state of this model"
-                ));
-            }
-            m.simulation()?.set_state(&x)?;
+            m.simulation()?.set_state(&x).map_err(|e| format!("the serialized state: {e}"))?;
         }
         m.running = running;
         Ok(m)
@@ -393,10 +388,6 @@ fn four(values: &[f64]) -> ModelResult<Inputs> {
         n => Err(format!("expected 4 input values in the state, found {n}")),
     }
 }
-
-/// The largest magnitude of a restored state value (m, rad, m/s, rad/s, MPa): inputs within
-/// ±10 m never take the linear model anywhere near it, and it keeps every output finite.
-const MAX_STATE: f64 = 1e3;
 
 /// Refuses restored numbers that are not finite (a hostile or corrupted blob with a valid
 /// checksum must not make the model run on NaN).

@@ -1037,23 +1037,38 @@ fn fuzz_regressions_replay() {
         let fmu = Fmu::new("regression");
         // Stored with the GUID of the build that found it: resealed for this one.
         let bytes = Blob::for_this_build(&bytes);
-        if fmu.restore(&bytes) == OK {
+        let finite = |when: &str| {
             let (status, values) = fmu.get_real(&observed());
             assert!(
                 status != OK || values.iter().all(|v| v.is_finite()),
-                "{name}: restored, non-finite values read with fmi2OK"
+                "{name}, {when}: non-finite values read with fmi2OK: {values:?}\n{:#?}",
+                fmu.log()
             );
+        };
+        if fmu.restore(&bytes) == OK {
+            finite("restored");
             if let Some(t) = fmu.time() {
                 for k in 0..4 {
                     if fmu.do_step(t + k as f64 * H, H) != OK {
                         break;
                     }
+                    finite("stepped");
                 }
             }
-            let (status, values) = fmu.get_real(&observed());
-            assert!(status != OK || values.iter().all(|v| v.is_finite()), "{name}: non-finite values read with fmi2OK");
+            // What the deserialize target does next: tune, switch, re-initialize, step.
+            let _ = fmu.set_real(&[vr("RF")], &[2e6]);
             let _ = fmu.set_integer(&[vr("rearSuspension")], &[2]);
             let _ = fmu.set_real(&[vr("Mc")], &[4000.0]);
+            // SAFETY: a live component.
+            unsafe {
+                let _ = (fmu.api.setup_experiment)(fmu.c, 0, 0.0, 0.0, 0, 0.0);
+                let _ = (fmu.api.enter_initialization_mode)(fmu.c);
+                let _ = (fmu.api.exit_initialization_mode)(fmu.c);
+            }
+            if let Some(t) = fmu.time() {
+                let _ = fmu.do_step(t, H);
+            }
+            finite("re-initialized");
         }
         assert!(
             !fmu.log().iter().any(|r| r.message.contains("internal error")),
@@ -1529,6 +1544,27 @@ fn a_huge_exact_step_is_refused_or_stays_finite() {
         let (read, values) = fmu.get_real(&observed());
         let finite = values.iter().all(|v| v.is_finite());
         assert!(step == ERROR || (read == OK && finite), "h = {h}: fmi2DoStep {step}, then values finite: {finite}");
+    }
+}
+
+/// A finite but huge input derivative (K13, found by `deserialize` in a restored state): the
+/// step overflowed the state, fmi2DoStep said so, and then every value read in the error state
+/// was NaN with fmi2OK. Now the step is refused and the last good point stays readable.
+#[test]
+fn a_step_that_overflows_leaves_the_last_point_readable() {
+    for integrator in [1, 2] {
+        let fmu = Fmu::new("overflowing step");
+        assert_eq!(fmu.set_integer(&[vr("integrator")], &[integrator]), OK);
+        fmu.initialize([0.01, 0.0, 0.0, 0.0]);
+        assert_eq!(fmu.do_step(0.0, H), OK);
+        let before = fmu.reals(&observed());
+        // SAFETY: arrays of one element.
+        let s = unsafe {
+            (fmu.api.set_real_input_derivatives)(fmu.c, [vr("q2")].as_ptr(), 1, [1].as_ptr(), [-9e307].as_ptr())
+        };
+        assert_eq!(s, OK);
+        fmu.assert_refused(fmu.do_step(H, H), &["fmi2DoStep", "linear range"]);
+        assert_eq!(fmu.reals(&observed()), before, "integrator {integrator}");
     }
 }
 
