@@ -16,7 +16,7 @@ const CACHED_STEP_SIZES: usize = 4;
 /// keep the linear model far below it, and below it every output is finite (no gain of the
 /// model comes near 1e300). Steps and restored states are held to the same bound, so every
 /// state a step reaches can be saved and restored.
-pub const MAX_STATE: f64 = 1e6;
+const MAX_STATE: f64 = 1e6;
 
 /// Finite and within ±MAX_STATE (NaN fails the comparison).
 fn within_bounds(x: &[f64]) -> bool {
