@@ -57,14 +57,19 @@ pub fn run(args: &[String]) -> Result<()> {
 }
 
 /// Copies `out/report.md` to `docs/validation.md` and `out/figures/*.png` to `docs/figures/`,
-/// removing figures there that the study no longer makes.
+/// removing figures there that the study no longer makes. The study's figures are named
+/// `fig*.png` (fmu-tests/study/report.py); the folder also holds other tasks' figures
+/// (`cargo xtask bump`'s `bump_*.png`), which stay.
 fn publish(out: &Path, docs: &Path) -> Result<()> {
     let figures = docs.join("figures");
     fs::create_dir_all(&figures)?;
     let is_png = |path: &Path| path.extension().is_some_and(|ext| ext == "png");
+    let is_study_figure = |path: &Path| {
+        is_png(path) && path.file_name().and_then(|name| name.to_str()).is_some_and(|n| n.starts_with("fig"))
+    };
     for entry in fs::read_dir(&figures)? {
         let path = entry?.path();
-        if is_png(&path) {
+        if is_study_figure(&path) {
             fs::remove_file(&path)?;
         }
     }
@@ -83,20 +88,22 @@ mod tests {
     use super::*;
 
     #[test]
-    fn publish_copies_report_and_figures_and_drops_stale_ones() {
+    fn publish_copies_report_and_figures_and_drops_only_its_own_stale_ones() {
         let root = std::env::temp_dir().join(format!("xtask-paper-{}", std::process::id()));
         let (out, docs) = (root.join("out"), root.join("docs"));
         fs::create_dir_all(out.join("figures")).unwrap();
         fs::create_dir_all(docs.join("figures")).unwrap();
         fs::write(out.join("report.md"), "# report").unwrap();
-        fs::write(out.join("figures").join("a.png"), "png").unwrap();
-        fs::write(docs.join("figures").join("stale.png"), "old").unwrap();
+        fs::write(out.join("figures").join("fig_a.png"), "png").unwrap();
+        fs::write(docs.join("figures").join("fig_stale.png"), "old").unwrap();
         fs::write(docs.join("figures").join("keep.txt"), "not a figure").unwrap();
+        fs::write(docs.join("figures").join("bump_time_series.png"), "another task's").unwrap();
         publish(&out, &docs).unwrap();
         assert_eq!(fs::read_to_string(docs.join("validation.md")).unwrap(), "# report");
-        assert_eq!(fs::read_to_string(docs.join("figures").join("a.png")).unwrap(), "png");
-        assert!(!docs.join("figures").join("stale.png").exists());
+        assert_eq!(fs::read_to_string(docs.join("figures").join("fig_a.png")).unwrap(), "png");
+        assert!(!docs.join("figures").join("fig_stale.png").exists());
         assert!(docs.join("figures").join("keep.txt").exists());
+        assert!(docs.join("figures").join("bump_time_series.png").exists(), "cargo xtask bump's figure removed");
         fs::remove_dir_all(&root).unwrap();
     }
 }
