@@ -44,6 +44,13 @@ def tuned_run(make_driver, name):
     return d
 
 
+def undisturbed(make_driver, n, start=None):
+    """The first n steps over ROAD of an instance nothing else is done to: the yardstick."""
+    ref = make_driver("reference")
+    ref.initialize(ROAD[0], start=start)
+    return ref.run(ROAD[:n])
+
+
 @pytest.fixture
 def expected(make_driver):
     """Steps 40..120 of the tuned run, in an instance that never saves or restores a state."""
@@ -70,9 +77,7 @@ def test_fmu_state_round_trip_continues_bit_identically(make_driver, expected):
 
 
 def test_set_fmu_state_leaves_the_error_state(make_driver):
-    ref = make_driver("reference")
-    ref.initialize(ROAD[0])
-    expected = ref.run(ROAD[:40])
+    expected = undisturbed(make_driver, 40)
     d = make_driver("errors")
     d.initialize(ROAD[0])
     d.run(ROAD[:20])
@@ -141,9 +146,7 @@ def test_serialized_states_of_other_configurations_continue_identically(make_dri
 
 def test_states_saved_before_the_run_continue_identically(make_driver):
     start = dict(Mc=4500.0, RF=1e6)
-    ref = make_driver("reference")
-    ref.initialize(ROAD[0], start=start)
-    expected = ref.run(ROAD[:40])
+    expected = undisturbed(make_driver, 40, start)
 
     source = make_driver("source")
     source.set(start)
@@ -266,9 +269,7 @@ def bad_blobs(blob, guid_text):
 
 def test_damaged_empty_truncated_and_foreign_blobs_are_refused(make_driver, model_description):
     blob, _ = serialized_tuned_state(make_driver)
-    ref = make_driver("reference")
-    ref.initialize(ROAD[0])
-    expected = ref.run(ROAD[:30])
+    expected = undisturbed(make_driver, 30)
     d = make_driver("refuses")
     d.initialize(ROAD[0])
     d.run(ROAD[:3])
@@ -356,9 +357,7 @@ def test_directional_derivatives_in_initialization_mode_follow_the_equilibrium(m
 
 
 def test_directional_derivatives_are_zero_during_the_run_and_change_nothing(make_driver):
-    ref = make_driver("reference")
-    ref.initialize(ROAD[0])
-    expected = ref.run(ROAD[:60])
+    expected = undisturbed(make_driver, 60)
     d = make_driver("running")
     d.initialize(ROAD[0])
     d.run(ROAD[:30])
@@ -511,9 +510,7 @@ def forward_difference(d, state, t, delta):
 
 @pytest.mark.parametrize("new_input", [False, True], ids=["inputs of the last step", "new inputs"])
 def test_output_derivatives_equal_richardson_extrapolated_differences(make_driver, new_input):
-    ref = make_driver("reference")
-    ref.initialize(ROAD[0])
-    expected = ref.run(ROAD[:120])
+    expected = undisturbed(make_driver, 120)
     d = make_driver("jerks")
     d.initialize(ROAD[0])
     worst = 0.0

@@ -49,6 +49,22 @@ def fmt_peak(p):
     return "none" if p is None else f"{p[0]:.2f} Hz: {p[1]:.3g}"
 
 
+def pitch_peaks(n, runs):
+    """Per cargo layer, over three runs: the heights of the first pitch peak, the second peaks
+    (frequency and height, or None), whether the first rises and whether the second falls."""
+    out = {}
+    for o in ("cargo1_acc_pitch", "cargo2_acc_pitch"):
+        f1 = [n.peak(x, o, 0)[1] for x in runs]
+        f2 = [n.peak(x, o, 1) for x in runs]
+        out[o] = (f1, f2, f1[0] < f1[1] < f1[2], all(f2) and f2[0][1] > f2[1][1] > f2[2][1])
+    return out
+
+
+def pitch_text(pitch):
+    return "; ".join(f"{describe(o)}: first " + ", ".join(f"{v:.3g}" for v in f1)
+                     + ", second " + ", ".join(fmt_peak(p) for p in f2) for o, (f1, f2, _, _) in pitch.items())
+
+
 def evaluate(results):
     n = Numbers(results)
     out = []
@@ -331,16 +347,10 @@ def evaluate(results):
               f"as its cushion-mode peak above 6 Hz: it falls by {pct(1 - hi2[2][1] / hi2[0][1], 0).lstrip('+')}, "
               "not 95 %; the lower layer's (the rear wheel hop seen through the floor) does not fall "
               "steadily")
-        pitch = {}
-        for o in ("cargo1_acc_pitch", "cargo2_acc_pitch"):
-            f1 = [n.peak(x, o, 0)[1] for x in static]
-            f2 = [n.peak(x, o, 1) for x in static]
-            pitch[o] = (f1[0] < f1[1] < f1[2], all(f2) and f2[0][1] > f2[1][1] > f2[2][1], f1, f2)
+        pitch = pitch_peaks(n, static)
         claim("M3", "3.3, Figs. 10-11", "Pitch: more load raises the first peak and lowers the second, "
-              "most for the upper layer",
-              "; ".join(f"{describe(o)}: first " + ", ".join(f"{v:.3g}" for v in pitch[o][2])
-                        + ", second " + ", ".join(fmt_peak(p) for p in pitch[o][3]) for o in pitch),
-              share(sum(v[0] + v[1] for v in pitch.values()), 4),
+              "most for the upper layer", pitch_text(pitch),
+              share(sum(v[2] + v[3] for v in pitch.values()), 4),
               "Holds for the lower layer's first peak and the upper layer's second peak; the upper "
               "layer's first pitch peak at 1000 kg is its 5.4 Hz cargo-pitch mode, which at higher "
               "load merges into the body-pitch peak near 2.3 Hz")
@@ -406,14 +416,9 @@ def evaluate(results):
               + f". Falls steadily in {len(down)} of 6", share(len(down), 6),
               "The lower layer's vertical and pitch RMS hardly change (their PSD is dominated by the "
               "rear wheel hop near 9 Hz, transmitted through the floor); the upper layer's fall by 30-45 %")
-        pit = {}
-        for o in ("cargo1_acc_pitch", "cargo2_acc_pitch"):
-            f1 = [n.peak(x, o, 0)[1] for x in kcs]
-            f2 = [n.peak(x, o, 1) for x in kcs]
-            pit[o] = (f1, f2, f1[0] < f1[1] < f1[2], all(f2) and f2[0][1] > f2[1][1] > f2[2][1])
+        pit = pitch_peaks(n, kcs)
         claim("C5", "3.4, Figs. 12-13", "Pitch: the first peak rises, the upper layer's second falls markedly",
-              "; ".join(f"{describe(o)}: first " + ", ".join(f"{v:.3g}" for v in pit[o][0])
-                        + ", second " + ", ".join(fmt_peak(p) for p in pit[o][1]) for o in pit),
+              pitch_text(pit),
               HOLDS if pit["cargo2_acc_pitch"][2] and pit["cargo2_acc_pitch"][3] and pit["cargo1_acc_pitch"][2]
               else PARTLY)
         roll = {o: [n.peak(x, o, 1) for x in kcs] for o in ("cargo1_acc_roll", "cargo2_acc_roll")}
