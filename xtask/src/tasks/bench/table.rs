@@ -129,7 +129,8 @@ pub(super) fn table(timings: &Timings, memory: &Memory, fmpy: &Fmpy, repetitions
     text
 }
 
-/// Cores, processor and load, for the note under the table.
+/// The date, cores, processor and load, for the note under the table: a figure copied into
+/// docs/performance.md keeps when and where it was measured.
 fn machine() -> String {
     let cores = std::thread::available_parallelism().map_or(0, |n| n.get());
     let cpu = fs::read_to_string("/proc/cpuinfo")
@@ -140,5 +141,39 @@ fn machine() -> String {
         .unwrap_or_else(|| "unknown processor".to_owned());
     let load = fs::read_to_string("/proc/loadavg")
         .map_or(String::new(), |l| l.split_whitespace().take(3).collect::<Vec<_>>().join(" "));
-    format!("{cores} cores, {cpu}, load average {load} at the end.")
+    format!("{}, {cores} cores, {cpu}, load average {load} at the end.", today())
+}
+
+/// Today's date (UTC) as YYYY-MM-DD, from the system clock (the civil-from-days algorithm of
+/// H. Hinnant's date library, for the proleptic Gregorian calendar).
+fn today() -> String {
+    date_of(std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_secs()))
+}
+
+fn date_of(seconds: u64) -> String {
+    let days = (seconds / 86_400) as i64 + 719_468;
+    let era = days.div_euclid(146_097);
+    let day_of_era = days.rem_euclid(146_097);
+    let year_of_era = (day_of_era - day_of_era / 1460 + day_of_era / 36_524 - day_of_era / 146_096) / 365;
+    let day_of_year = day_of_era - (365 * year_of_era + year_of_era / 4 - year_of_era / 100);
+    let month_index = (5 * day_of_year + 2) / 153;
+    let day = day_of_year - (153 * month_index + 2) / 5 + 1;
+    let month = if month_index < 10 { month_index + 3 } else { month_index - 9 };
+    let year = year_of_era + era * 400 + i64::from(month <= 2);
+    format!("{year:04}-{month:02}-{day:02}")
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn dates_from_seconds_since_the_epoch() {
+        for (seconds, date) in [
+            (0, "1970-01-01"),
+            (951_782_400, "2000-02-29"),
+            (1_798_070_400 + 86_399, "2026-12-24"),
+            (4_107_542_400, "2100-03-01"),
+        ] {
+            assert_eq!(super::date_of(seconds), date, "{seconds} s");
+        }
+    }
 }
