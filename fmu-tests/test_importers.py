@@ -70,7 +70,7 @@ def test_two_instances_in_libcosim_give_what_fmpy_gives(libcosim, fmu_path, vari
     manipulator = CosimManipulator.create_override()
     assert execution.add_manipulator(manipulator)
 
-    # What docs/interface.md and the README say of libcosim: Real variables only, enumerations ignored.
+    # What docs/interface.md and docs/capabilities.md say of libcosim: Real variables only, enumerations ignored.
     seen = {v.name.decode() for v in execution.slave_variables(index["truck_a"])}
     assert {"RF", "Mc", "q1", "floor_acc_z", "p1_rl"} <= seen
     assert "rearSuspension" not in seen and "integrator" not in seen

@@ -12,7 +12,7 @@
 //!
 //! ValveController's valves depend directly on its inputs, but the command VehicleCargo holds from
 //! t_k+1 is the one for the sensors of t_k: the loop has one communication step of pure delay,
-//! as in both SSP masters (README, "The closed semi-active loop"). fmpy differs from this only over
+//! as in both SSP masters (docs/systems.md, "The closed semi-active loop"). fmpy differs from this only over
 //! its first step (q = 0, closed valves, zero sensors), which this master does not copy.
 //!
 //! The road is a function of distance, the front axle at speed·t_k (RoadProfile adds the steps

@@ -217,7 +217,7 @@ Both FMUs run as packed, through their C ABI (`xtask::cosim`).\n\
 - **Exchange**: the SSP masters' (fmpy's and libcosim's, fmu-tests/test_semi_active.py): Jacobi, with \
 libcosim's start (the truck at equilibrium on the road under it, the controller's first command for the \
 truck's sensors at t_0). The truck holds from t_k+1 the command for the sensors of t_k: one step ({h} ms) \
-of pure delay (README, \"The closed semi-active loop\"). On the SSP's own case (class B, 20 m/s, seed 1, \
+of pure delay (docs/systems.md, \"The closed semi-active loop\"). On the SSP's own case (class B, 20 m/s, seed 1, \
 skyhook) this master's run is libcosim's to rounding, every switch on the same step \
 (`cargo xtask semi-active --trace`, checked by fmu-tests/test_semi_active.py).\n\
 - **Cases**: ValveController's strategies at its defaults (velocity dead band 5 mm/s, compression dead \
