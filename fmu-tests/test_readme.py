@@ -81,8 +81,7 @@ def test_the_model_exchange_recipe_runs_verbatim_and_reproduces_co_simulation(co
 
 
 # At rtol 1e-9 the agreement is about 1e-6 of each peak (1.06e-6 measured over the recipe's 10 s,
-# 2026-12-24): CVode's error at that tolerance, applied to absolute chamber pressures whose
-# dynamic part is about 1e-3 of their value. 2 s keep the variants quick.
+# 2026-12-24): CVode's error at that tolerance (it scales with it). 2 s keep the variants quick.
 @pytest.mark.parametrize("archive, tolerance, bound", [
     ("fmu", "1e-9", 2e-6),
     ("fmu3", "1e-9", 2e-6),
