@@ -7,7 +7,7 @@ use super::states::{Point, SLOTS};
 use super::variables::{vr, STATES, VARIABLES};
 use super::Configuration;
 use super::{calculated, enumeration, input_index, linear_response, road_velocity_index, set_slope, valve_index};
-use super::{ACCELERATIONS, BODY_CORNER_VELOCITIES, COMPRESSIONS, COMPRESSION_RATES, DOF_LOCALS, MARGINS};
+use super::{ACCELERATIONS, BODY_CORNER_VELOCITIES, COMPRESSIONS, COMPRESSION_RATES, DOF_LOCALS, INPUTS, MARGINS};
 use super::{PRESSURES, SPRING_FORCES, STATIC_WHEEL_LOADS, WHEEL_LOADS};
 use crate::fmi::{Causality, ModelResult, Reader, Running, Values, Writer};
 use crate::model::nonlinear::EVENTS;
@@ -374,7 +374,20 @@ impl Values for Run {
 
 impl Running for Run {
     /// The road velocities, held over the step, act as their elevation equivalents (exact).
+    /// An input extrapolated by its derivative is linear over the step, so it stays in its
+    /// declared range when its end does; a step that would take it out is refused unchanged.
     fn do_step(&mut self, h: f64) -> ModelResult<()> {
+        for (i, &vr) in INPUTS.iter().enumerate() {
+            let (v, end) = (&VARIABLES[vr as usize], self.inputs[i] + self.slopes[i] * h);
+            if v.range_violation(end).is_some() {
+                return Err(format!(
+                    "{} would reach {end:?} m at the end of the step of {h:?} s (its derivative is {:?} m/s), outside {}",
+                    v.name,
+                    self.slopes[i],
+                    v.expected()
+                ));
+            }
+        }
         self.sync_valves()?;
         let q = match is_zero(&self.road_velocities) {
             true => self.inputs,

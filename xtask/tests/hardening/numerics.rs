@@ -262,7 +262,8 @@ fn a_huge_exact_step_is_refused_or_stays_finite() {
 
 /// A finite but huge input derivative (K13, found by `deserialize` in a restored state): the
 /// step overflowed the state, fmi2DoStep said so, and then every value read in the error state
-/// was NaN with fmi2OK. Now the step is refused and the last good point stays readable.
+/// was NaN with fmi2OK. Now the step is refused (since K23 before it starts: the ramp leaves
+/// q2's range) and the last good point stays readable.
 #[test]
 fn a_step_that_overflows_leaves_the_last_point_readable() {
     for integrator in [1, 2] {
@@ -276,7 +277,7 @@ fn a_step_that_overflows_leaves_the_last_point_readable() {
             (fmu.api.set_real_input_derivatives)(fmu.c, [vr("q2")].as_ptr(), 1, [1].as_ptr(), [-9e307].as_ptr())
         };
         assert_eq!(s, OK);
-        fmu.assert_refused(fmu.do_step(H, H), &["fmi2DoStep", "linear range"]);
+        fmu.assert_refused(fmu.do_step(H, H), &["fmi2DoStep", "q2 would reach", "outside its range"]);
         assert_eq!(fmu.reals(&observed()), before, "integrator {integrator}");
     }
 }
@@ -439,4 +440,38 @@ fn bug_a_subnormal_air_spring_stiffness_is_refused_not_a_panic() {
     let log = fmu.log();
     assert!(!log.iter().any(|r| r.message.contains("internal error")), "a panic was caught: {log:#?}");
     fmu.assert_refused(status, &["fmi2ExitInitializationMode", "nu"]);
+}
+
+/// fmi2SetRealInputDerivatives(q1, order 1, 1e6 m/s) and a step of 1 s: fmi2OK with
+/// h_fl = 196,801 m and wheel_load_fl = −9.3e11 N (K23, the hostile pass of issue 23): the
+/// ramp took q1 to 1e6 m, far past its declared ±10 m. The step is refused naming the input,
+/// the value it would reach and its range, the last point stays readable; a ramp that ends on
+/// the range's edge is taken.
+#[test]
+fn an_input_ramp_past_its_range_is_refused_naming_the_input() {
+    for integrator in [1, 2, 3] {
+        let fmu = Fmu::new("ramp");
+        assert_eq!(fmu.set_integer(&[vr("integrator")], &[integrator]), OK);
+        fmu.initialize([0.0; 4]);
+        assert_eq!(fmu.do_step(0.0, H), OK);
+        let before = fmu.reals(&observed());
+        let ramp = |q: &str, slope: f64| {
+            // SAFETY: arrays of one element.
+            unsafe { (fmu.api.set_real_input_derivatives)(fmu.c, [vr(q)].as_ptr(), 1, [1].as_ptr(), [slope].as_ptr()) }
+        };
+        assert_eq!(ramp("q1", 1e6), OK);
+        fmu.assert_refused(fmu.do_step(H, 1.0), &["fmi2DoStep", "q1 would reach 1000000.0 m", "[-10, 10]"]);
+        assert_eq!(fmu.reals(&observed()), before, "integrator {integrator}");
+
+        let fmu = Fmu::new("ramp to the edge");
+        assert_eq!(fmu.set_integer(&[vr("integrator")], &[integrator]), OK);
+        fmu.initialize([0.0, 0.0, 0.0, -0.01]);
+        // SAFETY: arrays of one element.
+        let s = unsafe {
+            (fmu.api.set_real_input_derivatives)(fmu.c, [vr("q4")].as_ptr(), 1, [1].as_ptr(), [-9.99 / H].as_ptr())
+        };
+        assert_eq!(s, OK);
+        assert_eq!(fmu.do_step(0.0, H), OK, "q4 ramped from -0.01 m to -10 m: {:#?}", fmu.log());
+        assert!(fmu.reals(&observed()).iter().all(|v| v.is_finite()));
+    }
 }
