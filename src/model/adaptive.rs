@@ -26,6 +26,10 @@ pub const MAX_EVENTS: usize = 16;
 /// The most steps one call may take before it is refused (a stiff setting, not a hang).
 pub const MAX_STEPS: usize = 1_000_000;
 
+/// A step (relative to the time, at least 1 s) the error control may not cut below: the
+/// solution is not smooth there.
+const UNDERFLOW: f64 = 1e-14;
+
 /// Steps after which the pace of a call is extrapolated against [`MAX_STEPS`].
 const PACE_STEPS: usize = 1000;
 
@@ -231,7 +235,9 @@ pub fn advance<S: Ode>(sys: &S, x: &mut DVector<f64>, t0: f64, h: f64, rtol: f64
     sys.rate(t, x, &mut w.k[0]);
     sys.events(t, x, &mut before[..m]);
     if w.next_dt <= 0.0 || !w.next_dt.is_finite() {
-        w.next_dt = (1e-3f64).min(h);
+        // The first call's length is a guess of the time scale, unless it is a remainder of
+        // rounding: steps would start from there and be refused as fallen.
+        w.next_dt = if h > UNDERFLOW * t0.abs().max(1.0) { (1e-3f64).min(h) } else { 1e-3 };
     }
     let mut steps = 0;
     let result = loop {
@@ -251,9 +257,12 @@ pub fn advance<S: Ode>(sys: &S, x: &mut DVector<f64>, t0: f64, h: f64, rtol: f64
         }
         let last = w.next_dt >= remaining;
         let dt = if last { remaining } else { w.next_dt };
-        if dt <= 1e-14 * t.abs().max(1.0) {
+        // A last step as short as what remains is legal however short (a master's rounding
+        // remainder); a step the error control cut that far is not.
+        if !last && dt <= UNDERFLOW * t.abs().max(1.0) {
             break Err(format!(
-                "the adaptive integrator's step fell to {dt:e} s at t = {t} s (the solution is not smooth there)"
+                "the adaptive integrator's step fell to {dt:e} s at {:e} s into the step of {h:e} s (the solution is not smooth there)",
+                t - t0
             ));
         }
         w.start.copy_from(x);
@@ -346,6 +355,58 @@ mod tests {
         let mut w = Work::new(2);
         advance(&Oscillator(2.0 * std::f64::consts::PI), &mut x, 0.0, 2.1, 1e-8, &mut w).unwrap();
         assert_eq!(w.stats.events, 4, "{:?}", w.stats);
+    }
+
+    /// A master's rounding remainder (h far below the underflow limit) is a legal step: it is
+    /// taken at any time, leaves the step-size guess alone, and the next ordinary step follows
+    /// in a few steps, as from a call of its own.
+    #[test]
+    fn a_tiny_last_step_is_taken() {
+        for (t0, first) in [(0.0, true), (0.0, false), (1e4, false)] {
+            let mut x = DVector::from_vec(vec![1.0, 0.0]);
+            let mut w = Work::new(2);
+            if !first {
+                advance(&Oscillator(1.0), &mut x, t0 - 0.01, 0.01, 1e-8, &mut w).unwrap();
+            }
+            let (before, guess) = (x.clone(), w.next_dt);
+            for h in [1e-16, 3e-15, 5e-324] {
+                advance(&Oscillator(1.0), &mut x, t0, h, 1e-8, &mut w).unwrap();
+            }
+            assert!((&x - &before).amax() < 1e-14, "{x} from {before}");
+            if !first {
+                assert_eq!(w.next_dt, guess);
+            }
+            let accepted = w.stats.accepted;
+            advance(&Oscillator(1.0), &mut x, t0, 0.01, 1e-8, &mut w).unwrap();
+            assert!(w.stats.accepted - accepted <= 10, "{:?}", w.stats);
+        }
+    }
+
+    /// f is NaN from `blows_up` on: the error control cuts the step to nothing just before it.
+    struct Blowup {
+        blows_up: f64,
+    }
+
+    impl Ode for Blowup {
+        fn rate(&self, t: f64, _: &DVector<f64>, out: &mut DVector<f64>) {
+            out[0] = if t < self.blows_up { 1.0 } else { f64::NAN };
+        }
+        fn scale(&self, _: usize) -> f64 {
+            1.0
+        }
+    }
+
+    /// The refusal of a step the error control cut to nothing says when in the step it fell
+    /// (the time since the step's start, not since the call's zero).
+    #[test]
+    fn a_fallen_step_says_when_it_fell() {
+        let mut x = DVector::from_vec(vec![0.0]);
+        let mut w = Work::new(1);
+        let e = advance(&Blowup { blows_up: 100.3 }, &mut x, 100.0, 1.0, 1e-6, &mut w).unwrap_err();
+        let at: f64 = e.split(" at ").nth(1).and_then(|r| r.split(' ').next()).unwrap().parse().unwrap();
+        assert!((at - 0.3).abs() < 1e-9, "{e}");
+        assert!(e.contains("into the step of 1e0 s"), "{e}");
+        assert!((x[0] - at).abs() < 1e-9, "{x}: the last accepted point");
     }
 
     /// A mode of 1e7 rad/s bounds DOPRI5's steps to about 0.3 µs: a second of it would take

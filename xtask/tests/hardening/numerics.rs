@@ -475,3 +475,27 @@ fn an_input_ramp_past_its_range_is_refused_naming_the_input() {
         assert!(fmu.reals(&observed()).iter().all(|v| v.is_finite()));
     }
 }
+
+/// A master's rounding remainder (a step of 1e-16 s) killed the adaptive instance with "step
+/// fell to 1e-16 s at t = 0 s", whatever the time (K24, issue 23); exact and rk4 took it. Every
+/// integrator, linear and nonlinear, takes it now at the start and late in a run, and the
+/// ordinary step after it too.
+#[test]
+fn a_tiny_step_is_taken_by_every_integrator() {
+    for (model, integrator) in [(1, 1), (1, 2), (1, 3), (2, 2), (2, 3)] {
+        let fmu = Fmu::new("tiny step");
+        assert_eq!(fmu.set_integer(&[vr("modelType"), vr("integrator")], &[model, integrator]), OK);
+        fmu.initialize([0.01, 0.0, 0.0, 0.0]);
+        let mut t = 0.0;
+        for h in [1e-16, H, H, 1e-16, 5e-324, H] {
+            assert_eq!(
+                fmu.do_step(t, h),
+                OK,
+                "modelType {model} integrator {integrator}, {h} s at {t} s: {:#?}",
+                fmu.log()
+            );
+            t += h;
+        }
+        assert!(fmu.reals(&observed()).iter().all(|v| v.is_finite()));
+    }
+}
