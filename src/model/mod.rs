@@ -15,5 +15,5 @@ pub mod state_space;
 pub mod weighting;
 
 pub use params::{Integrator, ModelType, ParamError, Params, Suspension};
-pub use simulation::Simulation;
+pub use simulation::{Simulation, StartError};
 pub use state_space::{Inputs, Valves, OPEN};

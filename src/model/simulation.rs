@@ -13,6 +13,10 @@ use super::state_space::{Inputs, StateSpace, Valves, WeightingStep, OPEN, SPRUNG
 use nalgebra::DVector;
 use std::sync::Arc;
 
+mod start;
+use start::no_equilibrium;
+pub use start::StartError;
+
 /// How many discretizations are kept: masters alternate step sizes near input events and the
 /// stop time, and a controller switches between a few valve and RF settings; each costs a
 /// matrix exponential.
@@ -71,26 +75,22 @@ pub struct Simulation {
 
 impl Simulation {
     /// Starts at static equilibrium for the road elevations q, with both orifices open.
-    pub fn at_equilibrium(params: Params, q: &Inputs) -> Result<Self, ParamError> {
+    pub fn at_equilibrium(params: Params, q: &Inputs) -> Result<Self, StartError> {
         let ss = Self::model(&params, OPEN)?;
         let nonlinear = Self::nonlinear(&params)?;
+        let linear = ss.equilibrium(q).ok_or_else(|| ParamError {
+            name: "nu",
+            value: params.nu,
+            reason: format!(
+                "with alpha = {} leaves the suspension without static stiffness: no equilibrium",
+                params.alpha
+            ),
+        })?;
         let x = match &nonlinear {
-            Some(model) => ss.equilibrium(q).and_then(|x| model.equilibrium(q, &x.fixed_rows::<N>(0).into_owned())).ok_or_else(|| ParamError {
-                name: "p10",
-                value: params.p10,
-                reason: format!(
-                    "gives the nonlinear model no static equilibrium under gravity within the gas laws' validity (P10_static = {:.0} Pa carries the load at h = 0)",
-                    params.p10_static()
-                ),
-            })?,
-            None => ss.equilibrium(q).ok_or_else(|| ParamError {
-                name: "nu",
-                value: params.nu,
-                reason: format!(
-                    "with alpha = {} leaves the suspension without static stiffness: no equilibrium",
-                    params.alpha
-                ),
-            })?,
+            Some(model) => model
+                .equilibrium(q, &linear.fixed_rows::<N>(0).into_owned())
+                .map_err(|reason| no_equilibrium(&params, &ss, model, q, reason))?,
+            None => linear,
         };
         let n = x.len();
         let setting = Setting { rf: params.rf, valves: OPEN };

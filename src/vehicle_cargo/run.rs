@@ -12,7 +12,7 @@ use super::{PRESSURES, SPRING_FORCES, STATIC_WHEEL_LOADS, WHEEL_LOADS};
 use crate::fmi::{Causality, ModelResult, Reader, Running, Values, Writer};
 use crate::model::nonlinear::EVENTS;
 use crate::model::state_space::is_zero;
-use crate::model::{dof, sensors, Inputs, Simulation, Valves};
+use crate::model::{dof, sensors, Inputs, Simulation, StartError, Valves};
 
 /// Which values are computed together, when one of them is first read at a point: the
 /// accelerations (what a step is usually read for), the other outputs, the locals.
@@ -68,7 +68,10 @@ pub struct Run {
 impl Run {
     /// At static equilibrium for the configuration's parameters and inputs.
     pub fn at_equilibrium(c: &Configuration) -> ModelResult<Run> {
-        let mut sim = Simulation::at_equilibrium(c.params.clone(), &c.inputs).map_err(describe)?;
+        let mut sim = Simulation::at_equilibrium(c.params.clone(), &c.inputs).map_err(|e| match e {
+            StartError::Parameter(e) => describe(e),
+            StartError::Inputs(reason) => reason,
+        })?;
         sim.set_valves(c.valves).map_err(describe)?;
         Ok(Run {
             sim,

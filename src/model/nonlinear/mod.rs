@@ -356,9 +356,9 @@ impl Nonlinear {
     /// The static equilibrium under gravity for constant road elevations q: chambers balanced
     /// on the adiabat through (h = 0, P10), everything at rest. Newton's method on the 14
     /// coordinates from `start` (the linear model's equilibrium for q: every contact closed),
-    /// each step halved until the residual falls (a contact may open on the way); None when it
-    /// does not converge or ends outside the gas laws' validity.
-    pub fn equilibrium(&self, q: &Inputs, start: &Vector14) -> Option<DVector<f64>> {
+    /// each step halved until the residual falls (a contact may open on the way); refused,
+    /// with why, when it does not converge or ends outside the gas laws' validity.
+    pub fn equilibrium(&self, q: &Inputs, start: &Vector14) -> Result<DVector<f64>, String> {
         let mut x = DVector::zeros(self.states);
         let residual = |x: &mut DVector<f64>, z: &Vector14| -> Vector14 {
             x.rows_mut(0, N).copy_from(z);
@@ -377,7 +377,7 @@ impl Nonlinear {
         for _ in 0..100 {
             if r.amax() <= 1e-12 * scale {
                 residual(&mut x, &z);
-                return self.check(&x).ok().map(|_| x);
+                return self.check(&x).map(|_| x);
             }
             let mut jac = Matrix14::zeros();
             for c in 0..N {
@@ -387,7 +387,7 @@ impl Nonlinear {
                 down[c] -= step;
                 jac.set_column(c, &((residual(&mut x, &up) - residual(&mut x, &down)) / (2.0 * step)));
             }
-            let delta = jac.lu().solve(&r)?;
+            let delta = jac.lu().solve(&r).ok_or("the equilibrium's Newton iteration met a singular Jacobian")?;
             let mut length = 1.0;
             loop {
                 let moved = z - delta * length;
@@ -398,12 +398,18 @@ impl Nonlinear {
                 }
                 length *= 0.5;
                 if length < 1e-9 {
-                    return None;
+                    return Err(stalled(r.amax() / scale));
                 }
             }
         }
-        None
+        Err(stalled(r.amax() / scale))
     }
+}
+
+/// Newton's iteration stopped short of an equilibrium: the best residual reached, relative to
+/// the weight.
+fn stalled(residual: f64) -> String {
+    format!("the forces could not be balanced (the equilibrium's residual stalled at {residual:.1e} of the weight)")
 }
 
 #[cfg(test)]

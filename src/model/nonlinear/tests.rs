@@ -4,7 +4,7 @@
 use super::*;
 use crate::model::adaptive::{self, Ode, Work};
 use crate::model::state_space::StateSpace;
-use crate::model::{Integrator, ModelType, Simulation};
+use crate::model::{Integrator, ModelType, Simulation, StartError};
 
 fn nonlinear(p: Params) -> Params {
     Params { model_type: ModelType::Nonlinear, integrator: Integrator::Adaptive, ..p }
@@ -358,4 +358,26 @@ fn a_ramped_step_equals_fine_held_steps() {
     }
     let diff = (ramp.state() - held.state()).amax() / ramp.state().amax();
     assert!(diff < 1e-5, "{diff}");
+}
+
+/// A start the nonlinear model cannot balance is blamed on what causes it: road inputs that
+/// stretch an air spring beyond its validity (a level road balances) name the inputs, with
+/// the physical reason; a P10 that balances no road names P10, with its reason too.
+#[test]
+fn a_start_without_equilibrium_blames_its_cause() {
+    let start = |p: Params, q: Inputs| Simulation::at_equilibrium(nonlinear(p), &q).unwrap_err();
+    for q1 in [-1.0, -0.5, 0.5] {
+        let e = start(Params::default(), Inputs::new(q1, 0.0, 0.0, 0.0));
+        let StartError::Inputs(reason) = &e else { panic!("q1 = {q1}: {e}") };
+        assert!(reason.contains(&format!("q1 = {q1} m")) && !reason.contains("q2"), "{reason}");
+    }
+    let e = start(Params::default(), Inputs::new(-0.5, 0.0, 0.0, 0.0));
+    assert!(e.to_string().contains("air spring is extended beyond zero effective area"), "{e}");
+    // Starved of gas the springs balance no road: P10 is at fault on a twisted one too.
+    for q in [Inputs::zeros(), Inputs::new(-0.5, 0.0, 0.0, 0.0)] {
+        let e = start(Params { p10: 0.15e6, ..Params::default() }, q);
+        let StartError::Parameter(p) = &e else { panic!("{e}") };
+        assert_eq!(p.name, "p10", "{e}");
+        assert!(p.reason.contains("P10_static") && p.reason.contains(": the air spring"), "{e}");
+    }
 }

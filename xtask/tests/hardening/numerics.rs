@@ -499,3 +499,28 @@ fn a_tiny_step_is_taken_by_every_integrator() {
         assert!(fmu.reals(&observed()).iter().all(|v| v.is_finite()));
     }
 }
+
+/// With q1 = −1 m before a nonlinear initialization the refusal blamed P10 ("parameter P10 =
+/// 570000 gives the nonlinear model no static equilibrium", K25, issue 23): P10 balances a
+/// level road; the road input does not. The message names the input and the physical reason;
+/// a P10 that balances no road is still blamed on P10.
+#[test]
+fn a_nonlinear_start_without_equilibrium_names_its_cause() {
+    for (p10, q1, names, not) in [
+        (None, -1.0, &["q1 = -1 m", "level road"][..], "P10"),
+        (None, 0.5, &["q1 = 0.5 m", "air spring is extended"][..], "P10"),
+        (Some(0.15e6), 0.0, &["parameter P10 = 150000", "the air spring"][..], "q1"),
+    ] {
+        let fmu = Fmu::new("nonlinear start");
+        assert_eq!(fmu.set_integer(&[vr("modelType"), vr("integrator")], &[2, 3]), OK);
+        if let Some(p10) = p10 {
+            assert_eq!(fmu.set_real(&[vr("P10")], &[p10]), OK);
+        }
+        fmu.enter_initialization();
+        assert_eq!(fmu.set_real(&[vr("q1")], &[q1]), OK);
+        let status = fmu.call(fmu.api.exit_initialization_mode);
+        let log = fmu.log();
+        assert!(!log.iter().any(|r| r.message.contains(not)), "blames {not}: {log:#?}");
+        fmu.assert_refused(status, &[&["fmi2ExitInitializationMode"][..], names].concat());
+    }
+}
