@@ -235,6 +235,30 @@ mod tests {
         assert!(balance(&mut broken).is_none());
     }
 
+    /// K11: leaf springs, Cc = 1e8 − 100, cargo_height = 0.1424 m (the parameters fuzzer's
+    /// slow-eigenvalues input) took 12 s in an unbounded Schur iteration. Counted in work, not
+    /// time: this A needs more than 1000 iterations per row even balanced, and
+    /// [`stable_step_limit`] gives up at its bound of 30 (None: rk4_step is refused as
+    /// uncheckable) instead of iterating to the end.
+    #[test]
+    fn a_stiff_set_gives_up_on_its_eigenvalues_at_the_iteration_bound() {
+        let height = ((0.01f64).ln() + (28013.0 / 65535.0) * ((5.0f64).ln() - (0.01f64).ln())).exp();
+        let p = Params {
+            cc: 1e8 - 100.0,
+            cargo_height: height,
+            rear_suspension: crate::model::Suspension::Leaf,
+            integrator: Integrator::Rk4,
+            ..Params::default()
+        };
+        let ss = StateSpace::new(&p, OPEN);
+        let truck = ss.weighting();
+        let mut a = ss.a.view((0, 0), (truck, truck)).into_owned();
+        balance(&mut a).unwrap();
+        assert!(nalgebra::linalg::Schur::try_new(a, f64::EPSILON, 1000 * truck).is_none());
+        assert_eq!(stable_step_limit(&ss), None);
+        assert!(check_stability(&ss, p.rk4_step).unwrap_err().reason.contains("cannot be checked"));
+    }
+
     #[test]
     fn the_papers_step_is_stable_for_the_papers_truck() {
         let ss = StateSpace::new(&Params::default(), OPEN);

@@ -11,7 +11,6 @@ mod common;
 
 use std::ffi::c_int;
 use std::sync::OnceLock;
-use std::time::Instant;
 
 use fmi2::bytes::checksum;
 use xtask::host::{Instance, Library, LogRecord, Status};
@@ -140,12 +139,14 @@ fn peak_rss_kib() -> usize {
 }
 
 /// R2: a step of 5e4 s at the default 20 m/s (1000 km) took 3 s and 760 MB (the profile grew
-/// 2 cm at a time and forgot old samples only afterwards); longer ones exhausted memory. It must
-/// be refused, or take under 2 s and 100 MB: it is refused at once. The longest step allowed
-/// (10 km) takes under 2 s and grows the peak memory by under 4 MB (before, it held its 5e5
-/// grid points: 8 MB). Measured in a process of its own, where the peak RSS is this step's.
+/// 2 cm at a time and forgot old samples only afterwards); longer ones exhausted memory. Counted
+/// in work, not time: it is refused before any grid point is generated (the serialized state,
+/// which holds the grid the FMU keeps, is unchanged byte for byte, and the peak memory does not
+/// grow past 100 MB). The longest step allowed (10 km) grows the peak memory by under 4 MB
+/// (before, it held its 5e5 grid points: 8 MB) and keeps at most one wheelbase of grid.
+/// Measured in a process of its own, where the peak RSS is this step's.
 #[test]
-fn long_steps_take_bounded_time_and_memory() {
+fn long_steps_take_bounded_work_and_memory() {
     common::road_profile_cdylib();
     let output = std::process::Command::new(std::env::current_exe().unwrap())
         .args(["--exact", "long_steps_child", "--ignored", "--nocapture", "--test-threads=1"])
@@ -159,31 +160,45 @@ fn long_steps_take_bounded_time_and_memory() {
 }
 
 #[test]
-#[ignore = "run by long_steps_take_bounded_time_and_memory in a process of its own"]
+#[ignore = "run by long_steps_take_bounded_work_and_memory in a process of its own"]
 fn long_steps_child() {
     let library = library();
     let mut fmu = instance(&library, "long steps");
     initialize(&mut fmu);
     assert_eq!(fmu.do_step(0.0, H), Status::Ok);
+    let serialized = |fmu: &mut Instance| {
+        let state = fmu.get_fmu_state().unwrap();
+        let bytes = fmu.serialize_fmu_state(&state).unwrap();
+        assert_eq!(fmu.free_fmu_state(state), Status::Ok);
+        bytes
+    };
     let measure = |fmu: &mut Instance, what: &str, h: f64| {
         let t = now(fmu).unwrap();
-        let (rss, start) = (peak_rss_kib(), Instant::now());
+        let rss = peak_rss_kib();
         let status = fmu.do_step(t, h);
-        let (seconds, grown) = (start.elapsed().as_secs_f64(), peak_rss_kib() - rss);
-        eprintln!("{what}: a step of {h} s: {status:?} in {seconds:.4} s, peak RSS +{grown} KiB");
-        (status, seconds, grown)
+        let grown = peak_rss_kib() - rss;
+        eprintln!("{what}: a step of {h} s: {status:?}, peak RSS +{grown} KiB");
+        (status, grown)
     };
-    let (status, seconds, grown) = measure(&mut fmu, "R2", 5e4);
+    let before = serialized(&mut fmu);
+    let (status, grown) = measure(&mut fmu, "R2", 5e4);
     assert_refused(&fmu, status, "fmi2DoStep", &["50000.0 s", "1000000.0 m", "take steps of at most 500.0 s"]);
-    assert!(seconds < 2.0 && grown < 100 * 1024, "{seconds} s, {grown} KiB");
-    assert!(seconds < 0.1, "refusing took {seconds} s");
+    assert!(grown < 100 * 1024, "{grown} KiB");
+    // The life-cycle bytes (phase, failed) are now the error state's; the time, the distance
+    // and the grid are as they were.
+    let (before, after) = (Blob::parse(&before).payload, Blob::parse(&serialized(&mut fmu)).payload);
+    assert!(after[2..] == before[2..], "the refused step changed the state the FMU holds");
     assert_eq!(fmu.reset(), Status::Ok);
     initialize(&mut fmu);
     assert_eq!(fmu.do_step(0.0, H), Status::Ok);
-    let (status, seconds, grown) = measure(&mut fmu, "the longest step allowed", 500.0);
+    let held = serialized(&mut fmu).len();
+    let (status, grown) = measure(&mut fmu, "the longest step allowed", 500.0);
     assert_eq!(status, Status::Ok, "{:#?}", fmu.log());
-    assert!(seconds < 2.0 && grown < 4 * 1024, "{seconds} s, {grown} KiB");
+    assert!(grown < 4 * 1024, "{grown} KiB");
     assert!((read(&fmu)[5] - 10_000.05).abs() < 1e-9);
+    // One wheelbase of grid (2 cm spacing: a few hundred points) is held, as before the step.
+    let after = serialized(&mut fmu).len();
+    assert!(after <= held + 8 * 64, "{after} bytes held after, {held} before");
 }
 
 // ---------------------------------------------------------------------------------------------

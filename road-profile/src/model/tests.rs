@@ -102,14 +102,13 @@ fn a_step_of_1e307_s_is_refused_and_changes_nothing() {
     assert!(m.position() > 10.0 && m.position().is_finite());
 }
 
-/// A step of 5e4 s at 20 m/s (1000 km): 3 s and 760 MB. Now refused at once; the longest
-/// step that is allowed holds one wheelbase of grid.
+/// A step of 5e4 s at 20 m/s (1000 km): 3 s and 760 MB. Now refused at once: `refused` finds
+/// the serialized state, grid included, as it was (no grid point generated, where a wall clock
+/// would only have guessed); the longest step that is allowed holds one wheelbase of grid.
 #[test]
 fn a_long_step_is_refused_at_once_and_the_longest_allowed_holds_one_wheelbase() {
     let mut m = running();
-    let start = std::time::Instant::now();
     let message = refused(&mut m, 5e4, "take steps of at most 500.0 s");
-    assert!(start.elapsed().as_secs_f64() < 0.1, "{:?} to refuse", start.elapsed());
     assert!(message.contains("a step of 50000.0 s at a mean speed of 20.0 m/s would advance the road by 1000000.0 m"));
     let h = MAX_ADVANCE / 20.0;
     m.do_step(h).unwrap();

@@ -95,11 +95,21 @@ fn probe(settings: &[(&str, f64)], rear: c_int, integrator: c_int, h: f64, steps
     Ok(peak)
 }
 
+/// Whether the physics' own stability check refuses `rk4_step` for this set (what the FMU must
+/// answer at initialization).
+fn rk4_step_is_refused(rf: f64, mc: f64, rear: c_int, rk4_step: f64) -> bool {
+    use vehicle_cargo::model::{rk4, state_space::StateSpace, Integrator, Params, Suspension, OPEN};
+    let rear_suspension = if rear == 1 { Suspension::Air } else { Suspension::Leaf };
+    let p = Params { rf, mc, rear_suspension, integrator: Integrator::Rk4, rk4_step, ..Params::default() };
+    rk4::check_stability(&StateSpace::new(&p, OPEN), rk4_step).is_err()
+}
+
 /// RF over its whole range, the cargo mass from its minimum to 10 t (and the 20 t maximum),
 /// steps from 1 µs to 1 s, both suspensions, both integrators: exact always runs and stays
-/// bounded; rk4 either is refused (naming rk4_step) or stays within the exact response.
+/// bounded; rk4 is refused (naming rk4_step) exactly where its stability limit says, and
+/// otherwise stays within the exact response.
 #[test]
-fn whole_parameter_ranges_and_step_sizes_stay_finite_or_are_refused() {
+fn whole_parameter_ranges_and_step_sizes_stay_finite_or_are_refused_as_the_stability_check_says() {
     let rfs: &[f64] = if long() { &[1e4, 1e5, 1e6, 1e7, 1e8, 1e9] } else { &[1e4, 1e6, 1e9] };
     let masses: &[f64] =
         if long() { &[1.0, 10.0, 100.0, 1000.0, 3000.0, 10_000.0, 20_000.0] } else { &[1.0, 3000.0, 10_000.0] };
@@ -123,12 +133,19 @@ fn whole_parameter_ranges_and_step_sizes_stay_finite_or_are_refused() {
                             continue;
                         }
                         cases += 1;
+                        // Refused exactly when rk4_step is past the set's stability limit.
+                        let past_limit = rk4_step_is_refused(rf, mc, rear, rk4_step);
                         match probe(&settings, rear, 2, h, n) {
                             Err(message) => {
+                                assert!(
+                                    past_limit,
+                                    "RF {rf} Mc {mc} rear {rear}: rk4_step {rk4_step} refused: {message}"
+                                );
                                 assert!(message.contains("rk4_step"), "{message}");
                                 refused += 1;
                             }
                             Ok(peak) => {
+                                assert!(!past_limit, "RF {rf} Mc {mc} rear {rear}: rk4_step {rk4_step} accepted");
                                 for (r, e) in peak.iter().zip(&exact) {
                                     assert!(
                                         *r <= 10.0 * e.max(1e-3 * scale) + 1e-12,
@@ -196,8 +213,12 @@ fn rk4_just_inside_its_limit_stays_bounded_for_any_communication_step() {
         if limit < 1e-6 {
             continue;
         }
-        let outside = probe(&[("RF", rf), ("Mc", mc), ("rk4_step", (limit * 1.02).min(1.0))], 1, 2, 0.01, 1);
-        assert!(outside.is_err() || limit * 1.02 > 1.0, "RF {rf} Mc {mc}: rk4_step 2% past the limit {limit} accepted");
+        // 2 % past the limit is refused, where that is inside rk4_step's range (≤ 1 s).
+        if limit * 1.02 <= 1.0 {
+            let outside = probe(&[("RF", rf), ("Mc", mc), ("rk4_step", limit * 1.02)], 1, 2, 0.01, 1);
+            let message = outside.expect_err(&format!("RF {rf} Mc {mc}: rk4_step 2% past the limit {limit} accepted"));
+            assert!(message.contains("beyond RK4's stability limit"), "{message}");
+        }
         let inside = limit * 0.999;
         let exact = probe(&[("RF", rf), ("Mc", mc)], 1, 1, 0.05, 100).unwrap();
         for h in [inside, 3.0 * inside, 0.05] {
@@ -226,9 +247,10 @@ fn air_springs_without_static_stiffness_are_refused_not_a_panic() {
 
 /// A finite input near the top of the f64 range (K1): the static equilibrium (tyre force Kt·q)
 /// overflowed, and fmi2GetReal returned inf or NaN with fmi2OK. Found by the api_sequence
-/// fuzzer (fuzz/regressions/api_sequence/huge-input.input).
+/// fuzzer (fuzz/regressions/api_sequence/huge-input.input). Refused by fmi2SetReal, outside
+/// q1's range; the equilibrium of the start value stays readable.
 #[test]
-fn a_huge_finite_input_is_refused_or_stays_finite() {
+fn a_huge_finite_input_is_refused() {
     let fmu = Fmu::new("huge input");
     // SAFETY: a live component.
     unsafe {
@@ -236,27 +258,24 @@ fn a_huge_finite_input_is_refused_or_stays_finite() {
         assert_eq!((fmu.api.enter_initialization_mode)(fmu.c), OK);
     }
     let status = fmu.set_real(&[vr("q1")], &[-3.5e305]);
-    let exit = fmu.call(fmu.api.exit_initialization_mode);
+    fmu.assert_refused(status, &["fmi2SetReal", "q1 = -35000000", "is outside its range [-10, 10]"]);
     let (read, values) = fmu.get_real(&observed());
     let bad: Vec<&str> =
         observed().iter().zip(&values).filter(|(_, v)| !v.is_finite()).map(|(&r, _)| variable(r).name).collect();
-    assert!(
-        status == ERROR || exit == ERROR || read != OK || bad.is_empty(),
-        "q1 = -3.5e305 accepted ({status}), initialized ({exit}), then fmi2GetReal OK with non-finite {bad:?}"
-    );
+    assert_eq!((read, bad), (OK, vec![]), "after the refusal");
 }
 
 /// A huge communication step with the exact integrator (K3): the matrix exponential overflowed
-/// and the state became NaN, reported with fmi2OK.
+/// and the state became NaN, reported with fmi2OK. Refused before the state changes; the last
+/// point stays readable and finite.
 #[test]
-fn a_huge_exact_step_is_refused_or_stays_finite() {
+fn a_huge_exact_step_is_refused() {
     for h in [1e100, 1e300] {
         let fmu = Fmu::new("huge step");
         fmu.initialize([0.01, 0.0, 0.0, 0.0]);
-        let step = fmu.do_step(0.0, h);
+        fmu.assert_refused(fmu.do_step(0.0, h), &["fmi2DoStep", "overflows the exact discretization"]);
         let (read, values) = fmu.get_real(&observed());
-        let finite = values.iter().all(|v| v.is_finite());
-        assert!(step == ERROR || (read == OK && finite), "h = {h}: fmi2DoStep {step}, then values finite: {finite}");
+        assert!(read == OK && values.iter().all(|v| v.is_finite()), "h = {h}: fmi2GetReal {read}, {values:?}");
     }
 }
 
@@ -283,22 +302,16 @@ fn a_step_that_overflows_leaves_the_last_point_readable() {
 }
 
 /// A huge communication step with rk4 (K3): the number of sub-steps, h/rk4_step, was not
-/// bounded, and `as usize` saturates, so fmi2DoStep(0, 1e300) never returned. It must return
-/// (an error, or a result) in reasonable time.
+/// bounded, and `as usize` saturates, so fmi2DoStep(0, 1e300) never returned. Counted, not
+/// timed: the step is refused from its sub-step count (4e302 > 1e6) before the first one.
 #[test]
-fn a_huge_rk4_step_returns() {
-    let (done, wait) = std::sync::mpsc::channel();
+fn a_huge_rk4_step_is_refused_before_its_first_substep() {
     let fmu = Fmu::new("rk4 huge step");
     assert_eq!(fmu.set_integer(&[vr("integrator")], &[2]), OK);
     fmu.initialize([0.01, 0.0, 0.0, 0.0]);
-    std::thread::spawn(move || {
-        let status = fmu.do_step(0.0, 1e300);
-        let _ = done.send(status);
-        // The instance is leaked on a hang: the thread never gets here.
-        drop(fmu);
-    });
-    let status = wait.recv_timeout(std::time::Duration::from_secs(10));
-    assert!(status.is_ok(), "fmi2DoStep(0, 1e300) with rk4 has not returned after 10 s (h/rk4_step = 4e302 sub-steps)");
+    let before = fmu.reals(&observed());
+    fmu.assert_refused(fmu.do_step(0.0, 1e300), &["fmi2DoStep", "needs more than 1e6 RK4 sub-steps"]);
+    assert_eq!(fmu.reals(&observed()), before);
 }
 
 /// fmi2DoStep's time must be the FMU's own "up to rounding" (K7): the tolerance was 1e-9
@@ -321,54 +334,38 @@ fn a_time_half_a_second_off_is_refused_late_in_a_long_run() {
 /// A serialized state with a valid checksum whose numbers are finite but absurd (K8): a state
 /// of 1.2e307 (found by the deserialize fuzzer: fuzz/regressions/deserialize/inf-in-state.state),
 /// or an input far outside its declared ±10 m. Accepted, the outputs overflowed to inf and
-/// were read with fmi2OK; the FMU must refuse them (or keep every value finite).
+/// were read with fmi2OK; the FMU refuses both, naming the number.
 #[test]
 fn a_hostile_state_with_huge_finite_numbers_is_refused() {
     let bytes = running_blob(1);
     let blob = Blob::parse(&bytes);
     let l = layout(&blob.payload);
-    let mut accepted = Vec::new();
-    for (field, at, value) in [("state x[20]", l.x.unwrap() + 8 * 20, -1.2e307f64), ("input q1", l.inputs, 1e300)] {
+    for (at, value, names) in [
+        (l.x.unwrap() + 8 * 20, -1.2e307f64, &["x[20] = -12000000", "beyond"][..]),
+        (l.inputs, 1e300, &["q1 = 1000000", "outside its range"][..]),
+    ] {
         let mut hostile = Blob { header: blob.header.clone(), payload: blob.payload.clone() };
         hostile.payload[at..at + 8].copy_from_slice(&value.to_le_bytes());
         let fmu = Fmu::new("hostile");
-        if fmu.restore(&hostile.build()) == OK {
-            let (read, values) = fmu.get_real(&observed());
-            let bad: Vec<&str> = observed()
-                .iter()
-                .zip(&values)
-                .filter(|(_, v)| !v.is_finite())
-                .map(|(&r, _)| variable(r).name)
-                .collect();
-            if read == OK && !bad.is_empty() {
-                accepted.push(format!("{field} = {value}: fmi2GetReal OK with non-finite {bad:?}"));
-            }
-        }
+        fmu.assert_refused(fmu.restore(&hostile.build()), &[&["fmi2DeSerializeFMUstate"][..], names].concat());
     }
-    assert!(accepted.is_empty(), "{accepted:#?}");
 }
 
 /// fmi2DoStep with the exact integrator and a huge step (1e40 s; found by the api_sequence
 /// fuzzer with 4e54 s: fuzz/regressions/api_sequence/exact-step-1e54-hangs.input) never
 /// returned (K9): nalgebra's `exp` takes its scaling exponent from a norm estimate of (h·A)^8
 /// that overflows to inf, `inf as u64` is u64::MAX, and it then squares the matrix u64::MAX
-/// times. The step must be refused (or done) in reasonable time.
+/// times. Counted, not timed: ‖h·M‖ is checked first, and the step is refused without one
+/// squaring; the last point stays readable.
 #[test]
-fn a_huge_exact_step_returns() {
-    let mut hung = Vec::new();
+fn a_huge_exact_step_is_refused_before_the_exponential() {
     for h in [1e40, 4e54] {
-        let (done, wait) = std::sync::mpsc::channel();
         let fmu = Fmu::new("exact huge step");
         fmu.initialize([0.01, 0.0, 0.0, 0.0]);
-        std::thread::spawn(move || {
-            let _ = done.send(fmu.do_step(0.0, h));
-            drop(fmu);
-        });
-        if wait.recv_timeout(std::time::Duration::from_secs(10)).is_err() {
-            hung.push(h);
-        }
+        let before = fmu.reals(&observed());
+        fmu.assert_refused(fmu.do_step(0.0, h), &["fmi2DoStep", "overflows the exact discretization"]);
+        assert_eq!(fmu.reals(&observed()), before, "h = {h}");
     }
-    assert!(hung.is_empty(), "fmi2DoStep(0, h) with the exact integrator has not returned after 10 s for h = {hung:?}");
 }
 
 /// fmi2GetDirectionalDerivative checks that the seeds are finite, not that the probe stays so:
@@ -376,7 +373,7 @@ fn a_huge_exact_step_returns() {
 /// (K10, found by the api_sequence fuzzer after the fixes:
 /// fuzz/regressions/api_sequence/directional-derivative-overflow.input): NaN with fmi2OK.
 #[test]
-fn bug_a_huge_directional_derivative_seed_gives_nan_with_ok() {
+fn a_huge_directional_derivative_seed_is_refused() {
     let fmu = Fmu::new("seed");
     // SAFETY: a live component.
     unsafe {
@@ -397,34 +394,25 @@ fn bug_a_huge_directional_derivative_seed_gives_nan_with_ok() {
             out.as_mut_ptr(),
         )
     };
-    assert!(
-        status == ERROR || out.iter().all(|v| v.is_finite()),
-        "fmi2GetDirectionalDerivative returned {status} with {out:?}"
-    );
+    fmu.assert_refused(status, &["fmi2GetDirectionalDerivative", "overflows for this seed"]);
 }
 
 /// rk4's stability check computes every eigenvalue of A (nalgebra's Schur decomposition, with
 /// no iteration limit and no balancing). For some stiff parameter sets inside the declared
-/// ranges it barely converges: leaf springs, Cc = 1e8 − 100, cargo_height = 0.1424 m take 12 s
+/// ranges it barely converges: leaf springs, Cc = 1e8 − 100, cargo_height = 0.1424 m took 12 s
 /// (release build) in fmi2ExitInitializationMode, and again in every getter that rebuilds the
 /// model afterwards (K11, found by the parameters fuzzer as a 35 s timeout:
-/// fuzz/regressions/parameters/slow-eigenvalues.input). Initialization must answer in reasonable
-/// time.
+/// fuzz/regressions/parameters/slow-eigenvalues.input). The iteration is bounded now, and this
+/// set needs more than its bound (counted in `rk4::tests::a_stiff_set_gives_up_on_its_eigenvalues_at_the_iteration_bound`):
+/// initialization refuses rk4_step as uncheckable, where iterating on would end in a limit.
 #[test]
-fn bug_rk4_stability_check_answers_in_reasonable_time() {
-    let (done, wait) = std::sync::mpsc::channel();
-    std::thread::spawn(move || {
-        let fmu = Fmu::new("eigenvalues");
-        let height = ((0.01f64).ln() + (28013.0 / 65535.0) * ((5.0f64).ln() - (0.01f64).ln())).exp();
-        assert_eq!(fmu.set_real(&[vr("Cc"), vr("cargo_height")], &[1e8 - 100.0, height]), OK);
-        assert_eq!(fmu.set_integer(&[vr("rearSuspension"), vr("integrator")], &[2, 2]), OK);
-        let started = std::time::Instant::now();
-        let status = fmu.exit_initialization();
-        let _ = done.send((status, started.elapsed()));
-    });
-    let answer = wait.recv_timeout(std::time::Duration::from_secs(60));
-    let (status, elapsed) = answer.expect("fmi2ExitInitializationMode has not returned after 60 s");
-    assert!(elapsed.as_secs_f64() < 2.0, "fmi2ExitInitializationMode took {elapsed:?} (status {status})");
+fn bug_rk4_stability_check_gives_up_within_its_iteration_bound() {
+    let fmu = Fmu::new("eigenvalues");
+    let height = ((0.01f64).ln() + (28013.0 / 65535.0) * ((5.0f64).ln() - (0.01f64).ln())).exp();
+    assert_eq!(fmu.set_real(&[vr("Cc"), vr("cargo_height")], &[1e8 - 100.0, height]), OK);
+    assert_eq!(fmu.set_integer(&[vr("rearSuspension"), vr("integrator")], &[2, 2]), OK);
+    let status = fmu.exit_initialization();
+    fmu.assert_refused(status, &["fmi2ExitInitializationMode", "rk4_step", "cannot be checked"]);
 }
 
 /// The fix of K2 refuses a static air-spring stiffness ≤ 0, but ν = 3e-322 (a subnormal,
