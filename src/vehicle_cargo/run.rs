@@ -7,12 +7,12 @@ use super::states::{Point, SLOTS};
 use super::variables::{vr, STATES, VARIABLES};
 use super::Configuration;
 use super::{calculated, enumeration, input_index, linear_response, road_velocity_index, set_slope, valve_index};
-use super::{ACCELERATIONS, BODY_CORNER_VELOCITIES, COMPRESSIONS, COMPRESSION_RATES, DOF_LOCALS, MARGINS};
+use super::{ACCELERATIONS, BODY_CORNER_VELOCITIES, COMPRESSIONS, COMPRESSION_RATES, DOF_LOCALS, INPUTS, MARGINS};
 use super::{PRESSURES, SPRING_FORCES, STATIC_WHEEL_LOADS, WHEEL_LOADS};
 use crate::fmi::{Causality, ModelResult, Reader, Running, Values, Writer};
 use crate::model::nonlinear::EVENTS;
 use crate::model::state_space::is_zero;
-use crate::model::{dof, sensors, Inputs, Simulation, Valves};
+use crate::model::{dof, sensors, Inputs, Simulation, StartError, Valves};
 
 /// Which values are computed together, when one of them is first read at a point: the
 /// accelerations (what a step is usually read for), the other outputs, the locals.
@@ -68,7 +68,10 @@ pub struct Run {
 impl Run {
     /// At static equilibrium for the configuration's parameters and inputs.
     pub fn at_equilibrium(c: &Configuration) -> ModelResult<Run> {
-        let mut sim = Simulation::at_equilibrium(c.params.clone(), &c.inputs).map_err(describe)?;
+        let mut sim = Simulation::at_equilibrium(c.params.clone(), &c.inputs).map_err(|e| match e {
+            StartError::Parameter(e) => describe(e),
+            StartError::Inputs(reason) => reason,
+        })?;
         sim.set_valves(c.valves).map_err(describe)?;
         Ok(Run {
             sim,
@@ -374,7 +377,20 @@ impl Values for Run {
 
 impl Running for Run {
     /// The road velocities, held over the step, act as their elevation equivalents (exact).
+    /// An input extrapolated by its derivative is linear over the step, so it stays in its
+    /// declared range when its end does; a step that would take it out is refused unchanged.
     fn do_step(&mut self, h: f64) -> ModelResult<()> {
+        for (i, &vr) in INPUTS.iter().enumerate() {
+            let (v, end) = (&VARIABLES[vr as usize], self.inputs[i] + self.slopes[i] * h);
+            if v.range_violation(end).is_some() {
+                return Err(format!(
+                    "{} would reach {end:?} m at the end of the step of {h:?} s (its derivative is {:?} m/s), outside {}",
+                    v.name,
+                    self.slopes[i],
+                    v.expected()
+                ));
+            }
+        }
         self.sync_valves()?;
         let q = match is_zero(&self.road_velocities) {
             true => self.inputs,
