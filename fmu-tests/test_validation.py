@@ -16,7 +16,7 @@ PARAMETER_UNITS = {
     **{"K" + c: "N/m" for c in rm.CORNERS}, **{"C" + c: "N.s/m" for c in rm.CORNERS},
     **{"Kt" + c: "N/m" for c in rm.CORNERS}, **{"Ct" + c: "N.s/m" for c in rm.CORNERS},
     **{f"L{i}": "m" for i in range(1, 7)},
-    "A0": "m2", "gamma": None, "nu": "m2", "alpha": "m", "V10": "m3", "V20": "m3",
+    "A0": "m2", "gamma": "1", "nu": "m2", "alpha": "m", "V10": "m3", "V20": "m3",
     "R": "J/(kg.K)", "T0": "K", "PA": "Pa", "rk4_step": "s", "cargo_split": "1", "rtol": "1",
 }
 ENUMERATIONS = {"rearSuspension": ("SuspensionType", {"air": 1, "leaf": 2}),

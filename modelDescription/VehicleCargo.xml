@@ -11,7 +11,7 @@
   guid="@GUID@"
   description="14-DOF vehicle-cargo coupling model of a truck with two stacked cargo layers on a frequency-dependent air (or leaf-spring) rear suspension (Zheng and Wang, Appl. Sci. 2025, 15, 8945)"
   version="@VERSION@"
-  generationTool="VehicleCargo build.rs"
+  generationTool="VehicleCargo workspace build.rs"
   variableNamingConvention="structured"
   numberOfEventIndicators="12">
 
@@ -43,22 +43,23 @@
     <Unit name="m"><BaseUnit m="1"/></Unit>
     <Unit name="m/s"><BaseUnit m="1" s="-1"/></Unit>
     <Unit name="m/s2"><BaseUnit m="1" s="-2"/><DisplayUnit name="g" factor="0.10197162129779283"/></Unit>
+    <Unit name="m/s3"><BaseUnit m="1" s="-3"/></Unit>
     <Unit name="m2"><BaseUnit m="2"/></Unit>
     <Unit name="m3"><BaseUnit m="3"/></Unit>
-    <Unit name="rad"><BaseUnit rad="1"/></Unit>
-    <Unit name="rad/s"><BaseUnit rad="1" s="-1"/></Unit>
+    <Unit name="rad"><BaseUnit rad="1"/><DisplayUnit name="deg" factor="57.29577951308232"/></Unit>
+    <Unit name="rad/s"><BaseUnit rad="1" s="-1"/><DisplayUnit name="deg/s" factor="57.29577951308232"/></Unit>
     <Unit name="rad/s2"><BaseUnit rad="1" s="-2"/></Unit>
     <Unit name="s"><BaseUnit s="1"/></Unit>
     <Unit name="kg"><BaseUnit kg="1"/></Unit>
     <Unit name="kg.m2"><BaseUnit kg="1" m="2"/></Unit>
-    <Unit name="K"><BaseUnit K="1"/></Unit>
+    <Unit name="K"><BaseUnit K="1"/><DisplayUnit name="degC" offset="-273.15"/></Unit>
     <Unit name="N"><BaseUnit kg="1" m="1" s="-2"/></Unit>
     <Unit name="N/m"><BaseUnit kg="1" s="-2"/></Unit>
     <Unit name="N.s/m"><BaseUnit kg="1" s="-1"/></Unit>
     <Unit name="N/m3"><BaseUnit kg="1" m="-2" s="-2"/></Unit>
     <Unit name="N.s/m3"><BaseUnit kg="1" m="-2" s="-1"/></Unit>
-    <Unit name="Pa"><BaseUnit kg="1" m="-1" s="-2"/></Unit>
-    <Unit name="Pa/s"><BaseUnit kg="1" m="-1" s="-3"/></Unit>
+    <Unit name="Pa"><BaseUnit kg="1" m="-1" s="-2"/><DisplayUnit name="bar" factor="1e-5"/></Unit>
+    <Unit name="Pa/s"><BaseUnit kg="1" m="-1" s="-3"/><DisplayUnit name="bar/s" factor="1e-5"/></Unit>
     <Unit name="Pa.s/kg"><BaseUnit m="-1" s="-1"/></Unit>
     <Unit name="J/(kg.K)"><BaseUnit m="2" s="-2" K="-1"/></Unit>
   </UnitDefinitions>
@@ -107,18 +108,18 @@
          (fmi3::codegen, which drops this annotation). FMI 2.0's schema allows a tool one element:
          they sit in <EventIndicators>. -->
     <Tool name="eventIndicators"><EventIndicators>
-      <EventIndicator name="contact_tyre_fl" description="The front-left tyre's total load over its static load: 1 at rest, zero where the tyre leaves the road"/>
-      <EventIndicator name="contact_tyre_fr" description="The front-right tyre's total load over its static load: 1 at rest, zero where the tyre leaves the road"/>
-      <EventIndicator name="contact_tyre_rl" description="The rear-left tyre's total load over its static load: 1 at rest, zero where the tyre leaves the road"/>
-      <EventIndicator name="contact_tyre_rr" description="The rear-right tyre's total load over its static load: 1 at rest, zero where the tyre leaves the road"/>
-      <EventIndicator name="contact_cushion1_fl" description="The lower cushion's total compression at its front-left footprint corner over the static one: 1 at rest, zero where that corner lifts off"/>
-      <EventIndicator name="contact_cushion1_fr" description="The lower cushion's total compression at its front-right footprint corner over the static one: 1 at rest, zero where that corner lifts off"/>
-      <EventIndicator name="contact_cushion1_rl" description="The lower cushion's total compression at its rear-left footprint corner over the static one: 1 at rest, zero where that corner lifts off"/>
-      <EventIndicator name="contact_cushion1_rr" description="The lower cushion's total compression at its rear-right footprint corner over the static one: 1 at rest, zero where that corner lifts off"/>
-      <EventIndicator name="contact_cushion2_fl" description="The upper cushion's total compression at its front-left footprint corner over the static one: 1 at rest, zero where that corner lifts off"/>
-      <EventIndicator name="contact_cushion2_fr" description="The upper cushion's total compression at its front-right footprint corner over the static one: 1 at rest, zero where that corner lifts off"/>
-      <EventIndicator name="contact_cushion2_rl" description="The upper cushion's total compression at its rear-left footprint corner over the static one: 1 at rest, zero where that corner lifts off"/>
-      <EventIndicator name="contact_cushion2_rr" description="The upper cushion's total compression at its rear-right footprint corner over the static one: 1 at rest, zero where that corner lifts off"/>
+      <EventIndicator name="contact_tyre_fl" unit="1" description="The front-left tyre's total load over its static load: 1 at rest, zero where the tyre leaves the road"/>
+      <EventIndicator name="contact_tyre_fr" unit="1" description="The front-right tyre's total load over its static load: 1 at rest, zero where the tyre leaves the road"/>
+      <EventIndicator name="contact_tyre_rl" unit="1" description="The rear-left tyre's total load over its static load: 1 at rest, zero where the tyre leaves the road"/>
+      <EventIndicator name="contact_tyre_rr" unit="1" description="The rear-right tyre's total load over its static load: 1 at rest, zero where the tyre leaves the road"/>
+      <EventIndicator name="contact_cushion1_fl" unit="1" description="The lower cushion's total compression at its front-left footprint corner over the static one: 1 at rest, zero where that corner lifts off"/>
+      <EventIndicator name="contact_cushion1_fr" unit="1" description="The lower cushion's total compression at its front-right footprint corner over the static one: 1 at rest, zero where that corner lifts off"/>
+      <EventIndicator name="contact_cushion1_rl" unit="1" description="The lower cushion's total compression at its rear-left footprint corner over the static one: 1 at rest, zero where that corner lifts off"/>
+      <EventIndicator name="contact_cushion1_rr" unit="1" description="The lower cushion's total compression at its rear-right footprint corner over the static one: 1 at rest, zero where that corner lifts off"/>
+      <EventIndicator name="contact_cushion2_fl" unit="1" description="The upper cushion's total compression at its front-left footprint corner over the static one: 1 at rest, zero where that corner lifts off"/>
+      <EventIndicator name="contact_cushion2_fr" unit="1" description="The upper cushion's total compression at its front-right footprint corner over the static one: 1 at rest, zero where that corner lifts off"/>
+      <EventIndicator name="contact_cushion2_rl" unit="1" description="The upper cushion's total compression at its rear-left footprint corner over the static one: 1 at rest, zero where that corner lifts off"/>
+      <EventIndicator name="contact_cushion2_rr" unit="1" description="The upper cushion's total compression at its rear-right footprint corner over the static one: 1 at rest, zero where that corner lifts off"/>
     </EventIndicators></Tool>
   </VendorAnnotations>
 
@@ -149,7 +150,7 @@
   </ScalarVariable>
   <ScalarVariable name="floor_acc_z" valueReference="6" causality="output" variability="continuous" initial="calculated"
       description="Vertical acceleration of the vehicle floor (body) at its centre of mass, z up">
-    <Real unit="m/s2" derivative="body_z_vel"/>
+    <Real unit="m/s2" displayUnit="g" derivative="body_z_vel"/>
     <Annotations><Tool name="directDependencies"><Knowns names="body_pitch body_pitch_vel body_roll body_roll_vel body_z body_z_vel cargo1_z cargo1_z_vel p1_rl p1_rr seat_z seat_z_vel wheel_fl_z wheel_fl_z_vel wheel_fr_z wheel_fr_z_vel wheel_rl_z wheel_rl_z_vel wheel_rr_z wheel_rr_z_vel"/></Tool></Annotations>
   </ScalarVariable>
   <ScalarVariable name="floor_acc_pitch" valueReference="7" causality="output" variability="continuous" initial="calculated"
@@ -164,7 +165,7 @@
   </ScalarVariable>
   <ScalarVariable name="cargo1_acc_z" valueReference="9" causality="output" variability="continuous" initial="calculated"
       description="Vertical acceleration of the lower cargo layer at its centre of mass, z up">
-    <Real unit="m/s2" derivative="cargo1_z_vel"/>
+    <Real unit="m/s2" displayUnit="g" derivative="cargo1_z_vel"/>
     <Annotations><Tool name="directDependencies"><Knowns names="body_pitch body_pitch_vel body_z body_z_vel cargo1_z cargo1_z_vel cargo2_z cargo2_z_vel"/></Tool></Annotations>
   </ScalarVariable>
   <ScalarVariable name="cargo1_acc_pitch" valueReference="10" causality="output" variability="continuous" initial="calculated"
@@ -179,7 +180,7 @@
   </ScalarVariable>
   <ScalarVariable name="cargo2_acc_z" valueReference="12" causality="output" variability="continuous" initial="calculated"
       description="Vertical acceleration of the upper cargo layer at its centre of mass, z up">
-    <Real unit="m/s2" derivative="cargo2_z_vel"/>
+    <Real unit="m/s2" displayUnit="g" derivative="cargo2_z_vel"/>
     <Annotations><Tool name="directDependencies"><Knowns names="cargo1_z cargo1_z_vel cargo2_z cargo2_z_vel"/></Tool></Annotations>
   </ScalarVariable>
   <ScalarVariable name="cargo2_acc_pitch" valueReference="13" causality="output" variability="continuous" initial="calculated"
@@ -194,17 +195,17 @@
   </ScalarVariable>
   <ScalarVariable name="floor_cargo_acc_z" valueReference="15" causality="output" variability="continuous" initial="calculated"
       description="Vertical acceleration of the floor point under the cargo centre (where a packaging engineer mounts the accelerometer), z up">
-    <Real unit="m/s2"/>
+    <Real unit="m/s2" displayUnit="g"/>
     <Annotations><Tool name="directDependencies"><Knowns names="body_pitch body_pitch_vel body_roll body_roll_vel body_z body_z_vel cargo1_pitch cargo1_pitch_vel cargo1_z cargo1_z_vel p1_rl p1_rr seat_z seat_z_vel wheel_fl_z wheel_fl_z_vel wheel_fr_z wheel_fr_z_vel wheel_rl_z wheel_rl_z_vel wheel_rr_z wheel_rr_z_vel"/></Tool></Annotations>
   </ScalarVariable>
   <ScalarVariable name="seat_acc_z" valueReference="16" causality="output" variability="continuous" initial="calculated"
       description="Vertical acceleration of the seat (driver), z up">
-    <Real unit="m/s2" derivative="seat_z_vel"/>
+    <Real unit="m/s2" displayUnit="g" derivative="seat_z_vel"/>
     <Annotations><Tool name="directDependencies"><Knowns names="body_pitch body_pitch_vel body_roll body_roll_vel body_z body_z_vel seat_z seat_z_vel"/></Tool></Annotations>
   </ScalarVariable>
   <ScalarVariable name="seat_acc_z_Wk" valueReference="17" causality="output" variability="continuous" initial="calculated"
       description="Seat vertical acceleration frequency-weighted by ISO 2631-1 Wk (8 filter states, at rest at the start)">
-    <Real unit="m/s2"/>
+    <Real unit="m/s2" displayUnit="g"/>
     <Annotations><Tool name="directDependencies"><Knowns names="wk_state5 wk_state6 wk_state7 wk_state8"/></Tool></Annotations>
   </ScalarVariable>
   <ScalarVariable name="h_fl" valueReference="18" causality="output" variability="continuous" initial="calculated"
@@ -309,22 +310,22 @@
   </ScalarVariable>
   <ScalarVariable name="p1_rl" valueReference="38" causality="output" variability="continuous" initial="calculated"
       description="Absolute main-chamber pressure of the rear-left air springs (P10 in leaf mode, where no air spring is fitted)">
-    <Real unit="Pa" nominal="1e5"/>
+    <Real unit="Pa" displayUnit="bar" nominal="1e5"/>
     <Annotations><Tool name="directDependencies"><Knowns names="p1_rl"/></Tool></Annotations>
   </ScalarVariable>
   <ScalarVariable name="p2_rl" valueReference="39" causality="output" variability="continuous" initial="calculated"
       description="Absolute auxiliary-chamber pressure of the rear-left air springs (P10 in leaf mode)">
-    <Real unit="Pa" nominal="1e5"/>
+    <Real unit="Pa" displayUnit="bar" nominal="1e5"/>
     <Annotations><Tool name="directDependencies"><Knowns names="p2_rl"/></Tool></Annotations>
   </ScalarVariable>
   <ScalarVariable name="p1_rr" valueReference="40" causality="output" variability="continuous" initial="calculated"
       description="Absolute main-chamber pressure of the rear-right air springs (P10 in leaf mode, where no air spring is fitted)">
-    <Real unit="Pa" nominal="1e5"/>
+    <Real unit="Pa" displayUnit="bar" nominal="1e5"/>
     <Annotations><Tool name="directDependencies"><Knowns names="p1_rr"/></Tool></Annotations>
   </ScalarVariable>
   <ScalarVariable name="p2_rr" valueReference="41" causality="output" variability="continuous" initial="calculated"
       description="Absolute auxiliary-chamber pressure of the rear-right air springs (P10 in leaf mode)">
-    <Real unit="Pa" nominal="1e5"/>
+    <Real unit="Pa" displayUnit="bar" nominal="1e5"/>
     <Annotations><Tool name="directDependencies"><Knowns names="p2_rr"/></Tool></Annotations>
   </ScalarVariable>
   <ScalarVariable name="cushion1_margin" valueReference="42" causality="output" variability="continuous" initial="calculated"
@@ -343,7 +344,7 @@
   </ScalarVariable>
   <ScalarVariable name="P10" valueReference="45" causality="parameter" variability="fixed"
       description="Main-chamber absolute pressure at static equilibrium (must exceed PA); see P10_static for the value that carries the static rear load, levelling to run at it, P10_used for the pressure the springs run at">
-    <Real unit="Pa" min="1.0e5" max="2.0e6" start="0.57e6"/>
+    <Real unit="Pa" displayUnit="bar" min="1.0e5" max="2.0e6" start="0.57e6"/>
   </ScalarVariable>
   <ScalarVariable name="Kc" valueReference="46" causality="parameter" variability="fixed"
       description="Distributed cargo cushion stiffness per unit footprint area (floor to lower layer and lower to upper layer)">
@@ -507,7 +508,7 @@
   </ScalarVariable>
   <ScalarVariable name="gamma" valueReference="86" causality="parameter" variability="fixed"
       description="Gas polytropic index">
-    <Real min="1" max="1.67" start="1.4"/>
+    <Real unit="1" min="1" max="1.67" start="1.4"/>
   </ScalarVariable>
   <ScalarVariable name="nu" valueReference="87" causality="parameter" variability="fixed"
       description="Volume the main chamber loses per metre of compression h (V1 = V10 - nu*h)">
@@ -531,11 +532,11 @@
   </ScalarVariable>
   <ScalarVariable name="T0" valueReference="92" causality="parameter" variability="fixed"
       description="Gas temperature">
-    <Real unit="K" min="1" max="1000" start="293"/>
+    <Real unit="K" displayUnit="degC" min="1" max="1000" start="293"/>
   </ScalarVariable>
   <ScalarVariable name="PA" valueReference="93" causality="parameter" variability="fixed"
       description="Atmospheric pressure">
-    <Real unit="Pa" min="0" max="1e6" start="0.10e6"/>
+    <Real unit="Pa" displayUnit="bar" min="0" max="1e6" start="0.10e6"/>
   </ScalarVariable>
   <ScalarVariable name="rk4_step" valueReference="94" causality="parameter" variability="fixed"
       description="Largest internal step of the rk4 integrator (a communication step is split into equal sub-steps no longer than this)">
@@ -551,7 +552,7 @@
   </ScalarVariable>
   <ScalarVariable name="P10_static" valueReference="97" causality="calculatedParameter" variability="fixed" initial="calculated"
       description="Main-chamber pressure that carries the static rear load for the current masses and geometry (g = 9.81 m/s2)">
-    <Real unit="Pa"/>
+    <Real unit="Pa" displayUnit="bar"/>
   </ScalarVariable>
   <ScalarVariable name="Ic_pitch" valueReference="98" causality="calculatedParameter" variability="fixed" initial="calculated"
       description="Pitch moment of inertia of the lower cargo layer (uniform box of mass cargo_split*Mc)">
@@ -603,11 +604,11 @@
   </ScalarVariable>
   <ScalarVariable name="body_pitch" valueReference="110" causality="local" variability="continuous" initial="calculated"
       description="Pitch angle (positive nose-down) of the body (floor) from static equilibrium">
-    <Real unit="rad" nominal="0.01"/>
+    <Real unit="rad" displayUnit="deg" nominal="0.01"/>
   </ScalarVariable>
   <ScalarVariable name="body_roll" valueReference="111" causality="local" variability="continuous" initial="calculated"
       description="Roll angle (positive left side up) of the body (floor) from static equilibrium">
-    <Real unit="rad" nominal="0.01"/>
+    <Real unit="rad" displayUnit="deg" nominal="0.01"/>
   </ScalarVariable>
   <ScalarVariable name="cargo1_z" valueReference="112" causality="local" variability="continuous" initial="calculated"
       description="Vertical displacement of the lower cargo layer from static equilibrium">
@@ -615,11 +616,11 @@
   </ScalarVariable>
   <ScalarVariable name="cargo1_pitch" valueReference="113" causality="local" variability="continuous" initial="calculated"
       description="Pitch angle (positive nose-down) of the lower cargo layer from static equilibrium">
-    <Real unit="rad" nominal="0.01"/>
+    <Real unit="rad" displayUnit="deg" nominal="0.01"/>
   </ScalarVariable>
   <ScalarVariable name="cargo1_roll" valueReference="114" causality="local" variability="continuous" initial="calculated"
       description="Roll angle (positive left side up) of the lower cargo layer from static equilibrium">
-    <Real unit="rad" nominal="0.01"/>
+    <Real unit="rad" displayUnit="deg" nominal="0.01"/>
   </ScalarVariable>
   <ScalarVariable name="cargo2_z" valueReference="115" causality="local" variability="continuous" initial="calculated"
       description="Vertical displacement of the upper cargo layer from static equilibrium">
@@ -627,11 +628,11 @@
   </ScalarVariable>
   <ScalarVariable name="cargo2_pitch" valueReference="116" causality="local" variability="continuous" initial="calculated"
       description="Pitch angle (positive nose-down) of the upper cargo layer from static equilibrium">
-    <Real unit="rad" nominal="0.01"/>
+    <Real unit="rad" displayUnit="deg" nominal="0.01"/>
   </ScalarVariable>
   <ScalarVariable name="cargo2_roll" valueReference="117" causality="local" variability="continuous" initial="calculated"
       description="Roll angle (positive left side up) of the upper cargo layer from static equilibrium">
-    <Real unit="rad" nominal="0.01"/>
+    <Real unit="rad" displayUnit="deg" nominal="0.01"/>
   </ScalarVariable>
   <ScalarVariable name="wheel_fl_z_vel" valueReference="118" causality="local" variability="continuous" initial="calculated"
       description="Vertical velocity of the front-left wheel">
@@ -665,12 +666,12 @@
   </ScalarVariable>
   <ScalarVariable name="body_pitch_vel" valueReference="124" causality="local" variability="continuous" initial="calculated"
       description="Pitch rate (positive nose-down) of the body (floor)">
-    <Real unit="rad/s" nominal="0.1" derivative="body_pitch"/>
+    <Real unit="rad/s" displayUnit="deg/s" nominal="0.1" derivative="body_pitch"/>
     <Annotations><Tool name="directDependencies"><Knowns names="body_pitch_vel"/></Tool></Annotations>
   </ScalarVariable>
   <ScalarVariable name="body_roll_vel" valueReference="125" causality="local" variability="continuous" initial="calculated"
       description="Roll rate (positive left side up) of the body (floor)">
-    <Real unit="rad/s" nominal="0.1" derivative="body_roll"/>
+    <Real unit="rad/s" displayUnit="deg/s" nominal="0.1" derivative="body_roll"/>
     <Annotations><Tool name="directDependencies"><Knowns names="body_roll_vel"/></Tool></Annotations>
   </ScalarVariable>
   <ScalarVariable name="cargo1_z_vel" valueReference="126" causality="local" variability="continuous" initial="calculated"
@@ -680,12 +681,12 @@
   </ScalarVariable>
   <ScalarVariable name="cargo1_pitch_vel" valueReference="127" causality="local" variability="continuous" initial="calculated"
       description="Pitch rate (positive nose-down) of the lower cargo layer">
-    <Real unit="rad/s" nominal="0.1" derivative="cargo1_pitch"/>
+    <Real unit="rad/s" displayUnit="deg/s" nominal="0.1" derivative="cargo1_pitch"/>
     <Annotations><Tool name="directDependencies"><Knowns names="cargo1_pitch_vel"/></Tool></Annotations>
   </ScalarVariable>
   <ScalarVariable name="cargo1_roll_vel" valueReference="128" causality="local" variability="continuous" initial="calculated"
       description="Roll rate (positive left side up) of the lower cargo layer">
-    <Real unit="rad/s" nominal="0.1" derivative="cargo1_roll"/>
+    <Real unit="rad/s" displayUnit="deg/s" nominal="0.1" derivative="cargo1_roll"/>
     <Annotations><Tool name="directDependencies"><Knowns names="cargo1_roll_vel"/></Tool></Annotations>
   </ScalarVariable>
   <ScalarVariable name="cargo2_z_vel" valueReference="129" causality="local" variability="continuous" initial="calculated"
@@ -695,140 +696,140 @@
   </ScalarVariable>
   <ScalarVariable name="cargo2_pitch_vel" valueReference="130" causality="local" variability="continuous" initial="calculated"
       description="Pitch rate (positive nose-down) of the upper cargo layer">
-    <Real unit="rad/s" nominal="0.1" derivative="cargo2_pitch"/>
+    <Real unit="rad/s" displayUnit="deg/s" nominal="0.1" derivative="cargo2_pitch"/>
     <Annotations><Tool name="directDependencies"><Knowns names="cargo2_pitch_vel"/></Tool></Annotations>
   </ScalarVariable>
   <ScalarVariable name="cargo2_roll_vel" valueReference="131" causality="local" variability="continuous" initial="calculated"
       description="Roll rate (positive left side up) of the upper cargo layer">
-    <Real unit="rad/s" nominal="0.1" derivative="cargo2_roll"/>
+    <Real unit="rad/s" displayUnit="deg/s" nominal="0.1" derivative="cargo2_roll"/>
     <Annotations><Tool name="directDependencies"><Knowns names="cargo2_roll_vel"/></Tool></Annotations>
   </ScalarVariable>
   <ScalarVariable name="q1_vel" valueReference="132" causality="input" variability="continuous"
-      description="Road velocity under the front-left wheel, dq1/dt, for the tyre damping Ct (Model Exchange has no input derivatives); added to fmi2SetRealInputDerivatives' slope of q1 in Co-Simulation">
+      description="Road velocity under the front-left wheel, dq1/dt, for the tyre damping Ct (Model Exchange and FMI 3.0 have no input derivatives); in FMI 2.0 Co-Simulation the slope of q1 given as its input derivative is added to it">
     <Real unit="m/s" min="-1000" max="1000" start="0"/>
   </ScalarVariable>
   <ScalarVariable name="q2_vel" valueReference="133" causality="input" variability="continuous"
-      description="Road velocity under the front-right wheel, dq2/dt, for the tyre damping Ct (Model Exchange has no input derivatives); added to fmi2SetRealInputDerivatives' slope of q2 in Co-Simulation">
+      description="Road velocity under the front-right wheel, dq2/dt, for the tyre damping Ct (Model Exchange and FMI 3.0 have no input derivatives); in FMI 2.0 Co-Simulation the slope of q2 given as its input derivative is added to it">
     <Real unit="m/s" min="-1000" max="1000" start="0"/>
   </ScalarVariable>
   <ScalarVariable name="q3_vel" valueReference="134" causality="input" variability="continuous"
-      description="Road velocity under the rear-left wheel, dq3/dt, for the tyre damping Ct (Model Exchange has no input derivatives); added to fmi2SetRealInputDerivatives' slope of q3 in Co-Simulation">
+      description="Road velocity under the rear-left wheel, dq3/dt, for the tyre damping Ct (Model Exchange and FMI 3.0 have no input derivatives); in FMI 2.0 Co-Simulation the slope of q3 given as its input derivative is added to it">
     <Real unit="m/s" min="-1000" max="1000" start="0"/>
   </ScalarVariable>
   <ScalarVariable name="q4_vel" valueReference="135" causality="input" variability="continuous"
-      description="Road velocity under the rear-right wheel, dq4/dt, for the tyre damping Ct (Model Exchange has no input derivatives); added to fmi2SetRealInputDerivatives' slope of q4 in Co-Simulation">
+      description="Road velocity under the rear-right wheel, dq4/dt, for the tyre damping Ct (Model Exchange and FMI 3.0 have no input derivatives); in FMI 2.0 Co-Simulation the slope of q4 given as its input derivative is added to it">
     <Real unit="m/s" min="-1000" max="1000" start="0"/>
   </ScalarVariable>
   <ScalarVariable name="wheel_fl_z_acc" valueReference="136" causality="local" variability="continuous" initial="calculated"
       description="Vertical acceleration of the front-left wheel (the derivative of wheel_fl_z_vel)">
-    <Real unit="m/s2" derivative="wheel_fl_z_vel"/>
+    <Real unit="m/s2" displayUnit="g" derivative="wheel_fl_z_vel"/>
     <Annotations><Tool name="directDependencies"><Knowns names="q1 q1_vel body_pitch body_pitch_vel body_roll body_roll_vel body_z body_z_vel wheel_fl_z wheel_fl_z_vel"/></Tool></Annotations>
   </ScalarVariable>
   <ScalarVariable name="wheel_fr_z_acc" valueReference="137" causality="local" variability="continuous" initial="calculated"
       description="Vertical acceleration of the front-right wheel (the derivative of wheel_fr_z_vel)">
-    <Real unit="m/s2" derivative="wheel_fr_z_vel"/>
+    <Real unit="m/s2" displayUnit="g" derivative="wheel_fr_z_vel"/>
     <Annotations><Tool name="directDependencies"><Knowns names="q2 q2_vel body_pitch body_pitch_vel body_roll body_roll_vel body_z body_z_vel wheel_fr_z wheel_fr_z_vel"/></Tool></Annotations>
   </ScalarVariable>
   <ScalarVariable name="wheel_rl_z_acc" valueReference="138" causality="local" variability="continuous" initial="calculated"
       description="Vertical acceleration of the rear-left wheel (the derivative of wheel_rl_z_vel)">
-    <Real unit="m/s2" derivative="wheel_rl_z_vel"/>
+    <Real unit="m/s2" displayUnit="g" derivative="wheel_rl_z_vel"/>
     <Annotations><Tool name="directDependencies"><Knowns names="q3 q3_vel body_pitch body_pitch_vel body_roll body_roll_vel body_z body_z_vel p1_rl wheel_rl_z wheel_rl_z_vel"/></Tool></Annotations>
   </ScalarVariable>
   <ScalarVariable name="wheel_rr_z_acc" valueReference="139" causality="local" variability="continuous" initial="calculated"
       description="Vertical acceleration of the rear-right wheel (the derivative of wheel_rr_z_vel)">
-    <Real unit="m/s2" derivative="wheel_rr_z_vel"/>
+    <Real unit="m/s2" displayUnit="g" derivative="wheel_rr_z_vel"/>
     <Annotations><Tool name="directDependencies"><Knowns names="q4 q4_vel body_pitch body_pitch_vel body_roll body_roll_vel body_z body_z_vel p1_rr wheel_rr_z wheel_rr_z_vel"/></Tool></Annotations>
   </ScalarVariable>
   <ScalarVariable name="der(p1_rl)" valueReference="140" causality="local" variability="continuous" initial="calculated"
       description="Rate of change of the main-chamber pressure of the rear-left air springs (zero with leaf springs)">
-    <Real unit="Pa/s" derivative="p1_rl"/>
+    <Real unit="Pa/s" displayUnit="bar/s" derivative="p1_rl"/>
     <Annotations><Tool name="directDependencies"><Knowns names="body_pitch_vel body_roll_vel body_z_vel p1_rl p2_rl wheel_rl_z_vel"/></Tool></Annotations>
   </ScalarVariable>
   <ScalarVariable name="der(p2_rl)" valueReference="141" causality="local" variability="continuous" initial="calculated"
       description="Rate of change of the auxiliary-chamber pressure of the rear-left air springs (zero with leaf springs)">
-    <Real unit="Pa/s" derivative="p2_rl"/>
+    <Real unit="Pa/s" displayUnit="bar/s" derivative="p2_rl"/>
     <Annotations><Tool name="directDependencies"><Knowns names="p1_rl p2_rl"/></Tool></Annotations>
   </ScalarVariable>
   <ScalarVariable name="der(p1_rr)" valueReference="142" causality="local" variability="continuous" initial="calculated"
       description="Rate of change of the main-chamber pressure of the rear-right air springs (zero with leaf springs)">
-    <Real unit="Pa/s" derivative="p1_rr"/>
+    <Real unit="Pa/s" displayUnit="bar/s" derivative="p1_rr"/>
     <Annotations><Tool name="directDependencies"><Knowns names="body_pitch_vel body_roll_vel body_z_vel p1_rr p2_rr wheel_rr_z_vel"/></Tool></Annotations>
   </ScalarVariable>
   <ScalarVariable name="der(p2_rr)" valueReference="143" causality="local" variability="continuous" initial="calculated"
       description="Rate of change of the auxiliary-chamber pressure of the rear-right air springs (zero with leaf springs)">
-    <Real unit="Pa/s" derivative="p2_rr"/>
+    <Real unit="Pa/s" displayUnit="bar/s" derivative="p2_rr"/>
     <Annotations><Tool name="directDependencies"><Knowns names="p1_rr p2_rr"/></Tool></Annotations>
   </ScalarVariable>
   <ScalarVariable name="wk_state1" valueReference="144" causality="local" variability="continuous" initial="calculated"
       description="State 1 of the realization of the ISO 2631-1 Wk weighting filter whose output is seat_acc_z_Wk (a Model Exchange state; no physical meaning of its own)">
-    <Real nominal="0.01"/>
+    <Real unit="m/s2" displayUnit="g" nominal="0.01"/>
   </ScalarVariable>
   <ScalarVariable name="wk_state2" valueReference="145" causality="local" variability="continuous" initial="calculated"
       description="State 2 of the realization of the ISO 2631-1 Wk weighting filter whose output is seat_acc_z_Wk (a Model Exchange state; no physical meaning of its own)">
-    <Real nominal="0.01"/>
+    <Real unit="m/s2" displayUnit="g" nominal="0.01"/>
   </ScalarVariable>
   <ScalarVariable name="wk_state3" valueReference="146" causality="local" variability="continuous" initial="calculated"
       description="State 3 of the realization of the ISO 2631-1 Wk weighting filter whose output is seat_acc_z_Wk (a Model Exchange state; no physical meaning of its own)">
-    <Real nominal="0.01"/>
+    <Real unit="m/s2" displayUnit="g" nominal="0.01"/>
   </ScalarVariable>
   <ScalarVariable name="wk_state4" valueReference="147" causality="local" variability="continuous" initial="calculated"
       description="State 4 of the realization of the ISO 2631-1 Wk weighting filter whose output is seat_acc_z_Wk (a Model Exchange state; no physical meaning of its own)">
-    <Real nominal="0.01"/>
+    <Real unit="m/s2" displayUnit="g" nominal="0.01"/>
   </ScalarVariable>
   <ScalarVariable name="wk_state5" valueReference="148" causality="local" variability="continuous" initial="calculated"
       description="State 5 of the realization of the ISO 2631-1 Wk weighting filter whose output is seat_acc_z_Wk (a Model Exchange state; no physical meaning of its own)">
-    <Real nominal="0.01"/>
+    <Real unit="m/s2" displayUnit="g" nominal="0.01"/>
   </ScalarVariable>
   <ScalarVariable name="wk_state6" valueReference="149" causality="local" variability="continuous" initial="calculated"
       description="State 6 of the realization of the ISO 2631-1 Wk weighting filter whose output is seat_acc_z_Wk (a Model Exchange state; no physical meaning of its own)">
-    <Real nominal="0.01"/>
+    <Real unit="m/s2" displayUnit="g" nominal="0.01"/>
   </ScalarVariable>
   <ScalarVariable name="wk_state7" valueReference="150" causality="local" variability="continuous" initial="calculated"
       description="State 7 of the realization of the ISO 2631-1 Wk weighting filter whose output is seat_acc_z_Wk (a Model Exchange state; no physical meaning of its own)">
-    <Real nominal="0.01"/>
+    <Real unit="m/s2" displayUnit="g" nominal="0.01"/>
   </ScalarVariable>
   <ScalarVariable name="wk_state8" valueReference="151" causality="local" variability="continuous" initial="calculated"
       description="State 8 of the realization of the ISO 2631-1 Wk weighting filter whose output is seat_acc_z_Wk (a Model Exchange state; no physical meaning of its own)">
-    <Real nominal="0.01"/>
+    <Real unit="m/s2" displayUnit="g" nominal="0.01"/>
   </ScalarVariable>
   <ScalarVariable name="der(wk_state1)" valueReference="152" causality="local" variability="continuous" initial="calculated"
       description="Rate of change of wk_state1">
-    <Real derivative="wk_state1"/>
+    <Real unit="m/s3" derivative="wk_state1"/>
     <Annotations><Tool name="directDependencies"><Knowns names="wk_state2"/></Tool></Annotations>
   </ScalarVariable>
   <ScalarVariable name="der(wk_state2)" valueReference="153" causality="local" variability="continuous" initial="calculated"
       description="Rate of change of wk_state2">
-    <Real derivative="wk_state2"/>
+    <Real unit="m/s3" derivative="wk_state2"/>
     <Annotations><Tool name="directDependencies"><Knowns names="body_pitch body_pitch_vel body_roll body_roll_vel body_z body_z_vel seat_z seat_z_vel wk_state1 wk_state2"/></Tool></Annotations>
   </ScalarVariable>
   <ScalarVariable name="der(wk_state3)" valueReference="154" causality="local" variability="continuous" initial="calculated"
       description="Rate of change of wk_state3">
-    <Real derivative="wk_state3"/>
+    <Real unit="m/s3" derivative="wk_state3"/>
     <Annotations><Tool name="directDependencies"><Knowns names="wk_state4"/></Tool></Annotations>
   </ScalarVariable>
   <ScalarVariable name="der(wk_state4)" valueReference="155" causality="local" variability="continuous" initial="calculated"
       description="Rate of change of wk_state4">
-    <Real derivative="wk_state4"/>
+    <Real unit="m/s3" derivative="wk_state4"/>
     <Annotations><Tool name="directDependencies"><Knowns names="body_pitch body_pitch_vel body_roll body_roll_vel body_z body_z_vel seat_z seat_z_vel wk_state1 wk_state2 wk_state3 wk_state4"/></Tool></Annotations>
   </ScalarVariable>
   <ScalarVariable name="der(wk_state5)" valueReference="156" causality="local" variability="continuous" initial="calculated"
       description="Rate of change of wk_state5">
-    <Real derivative="wk_state5"/>
+    <Real unit="m/s3" derivative="wk_state5"/>
     <Annotations><Tool name="directDependencies"><Knowns names="wk_state6"/></Tool></Annotations>
   </ScalarVariable>
   <ScalarVariable name="der(wk_state6)" valueReference="157" causality="local" variability="continuous" initial="calculated"
       description="Rate of change of wk_state6">
-    <Real derivative="wk_state6"/>
+    <Real unit="m/s3" derivative="wk_state6"/>
     <Annotations><Tool name="directDependencies"><Knowns names="wk_state3 wk_state5 wk_state6"/></Tool></Annotations>
   </ScalarVariable>
   <ScalarVariable name="der(wk_state7)" valueReference="158" causality="local" variability="continuous" initial="calculated"
       description="Rate of change of wk_state7">
-    <Real derivative="wk_state7"/>
+    <Real unit="m/s3" derivative="wk_state7"/>
     <Annotations><Tool name="directDependencies"><Knowns names="wk_state8"/></Tool></Annotations>
   </ScalarVariable>
   <ScalarVariable name="der(wk_state8)" valueReference="159" causality="local" variability="continuous" initial="calculated"
       description="Rate of change of wk_state8">
-    <Real derivative="wk_state8"/>
+    <Real unit="m/s3" derivative="wk_state8"/>
     <Annotations><Tool name="directDependencies"><Knowns names="wk_state5 wk_state6 wk_state7 wk_state8"/></Tool></Annotations>
   </ScalarVariable>
   <ScalarVariable name="cargo_split" valueReference="160" causality="parameter" variability="fixed"
@@ -841,7 +842,7 @@
   </ScalarVariable>
   <ScalarVariable name="P10_used" valueReference="162" causality="calculatedParameter" variability="fixed" initial="calculated"
       description="Main-chamber absolute pressure the air springs run at: P10, or P10_static with levelling on (P10 with leaf springs, which have no air to level)">
-    <Real unit="Pa"/>
+    <Real unit="Pa" displayUnit="bar"/>
   </ScalarVariable>
   <ScalarVariable name="Ic2_pitch" valueReference="163" causality="calculatedParameter" variability="fixed" initial="calculated"
       description="Pitch moment of inertia of the upper cargo layer (uniform box of mass (1 - cargo_split)*Mc)">

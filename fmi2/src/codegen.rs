@@ -17,12 +17,14 @@ use std::{env, fs, path::Path};
 
 pub use description::EVENT_INDICATORS_TOOL;
 use description::{derivatives, index_of};
+pub use documentation::{render_page, Page, Row};
 
 /// Where an FMU crate keeps its sources, relative to its manifest directory.
 pub struct Sources<'a> {
     /// The modelDescription with `guid="@GUID@"`, `version="@VERSION@"` and no ModelStructure.
     pub model_description: &'a str,
-    /// The documentation page, with `@VARIABLES@`, `@GUID@` and `@VERSION@` placeholders.
+    /// The documentation page, with `@STANDARD@`, `@INTERFACE@`, `@VARIABLES@`, `@GUID@` and
+    /// `@VERSION@` placeholders and blocks of one standard (`documentation::render_page`).
     pub documentation: &'a str,
 }
 
@@ -55,11 +57,8 @@ pub fn render(sources: &Sources, version: &str) -> Generated {
         let named = format!("derivative=\"{state}\"");
         model_description = model_description.replace(&named, &format!("derivative=\"{}\"", index_of(vars, state)));
     }
-    let documentation = fs::read_to_string(sources.documentation)
-        .expect("read documentation template")
-        .replace("@GUID@", &guid)
-        .replace("@VERSION@", version)
-        .replace("@VARIABLES@", &documentation::variables_html(vars));
+    let template = fs::read_to_string(sources.documentation).expect("read documentation template");
+    let documentation = render_page(&template, &guid, version, &documentation::fmi2_page(&description));
     Generated { rust: rust_table::generate_rust(&description, &guid), guid, model_description, documentation }
 }
 
@@ -83,11 +82,12 @@ mod tests {
 <fmiModelDescription fmiVersion="2.0" modelName="T" guid="@GUID@" version="@VERSION@">
   <CoSimulation modelIdentifier="T"/>
   <TypeDefinitions><SimpleType name="E"><Enumeration><Item name="a" value="1"/><Item name="b" value="2"/></Enumeration></SimpleType></TypeDefinitions>
+  <UnitDefinitions><Unit name="1"/><Unit name="m"><BaseUnit m="1"/><DisplayUnit name="mm" factor="1000"/></Unit><Unit name="m/s"><BaseUnit m="1" s="-1"/></Unit></UnitDefinitions>
   <LogCategories><Category name="logEvents"/><Category name="logStatusWarning"/><Category name="logStatusError"/><Category name="logStatusFatal"/><Category name="logAll"/></LogCategories>
   <ModelVariables>
-    <ScalarVariable name="u" valueReference="0" causality="input" description="an input"><Real start="0"/></ScalarVariable>
-    <ScalarVariable name="y" valueReference="1" causality="output" description="an output"><Real/></ScalarVariable>
-    <ScalarVariable name="k" valueReference="2" causality="parameter" variability="fixed" description="a gain"><Real start="2" min="0" max="5"/></ScalarVariable>
+    <ScalarVariable name="u" valueReference="0" causality="input" description="an input"><Real unit="m" displayUnit="mm" start="0"/></ScalarVariable>
+    <ScalarVariable name="y" valueReference="1" causality="output" description="an output"><Real unit="m"/></ScalarVariable>
+    <ScalarVariable name="k" valueReference="2" causality="parameter" variability="fixed" description="a gain"><Real unit="1" start="2" min="0" max="5"/></ScalarVariable>
     <ScalarVariable name="e" valueReference="3" causality="parameter" variability="fixed" description="a choice"><Enumeration declaredType="E" start="1"/></ScalarVariable>
   </ModelVariables>
 </fmiModelDescription>"#;
@@ -100,7 +100,7 @@ mod tests {
         fs::create_dir_all(&dir).unwrap();
         let (md, doc) = (dir.join("md.xml"), dir.join("doc.html"));
         fs::write(&md, xml).unwrap();
-        fs::write(&doc, "@GUID@ @VARIABLES@").unwrap();
+        fs::write(&doc, "@GUID@ @STANDARD@<!--fmi3-->not FMI 2.0<!--/fmi3--> @INTERFACE@ @VARIABLES@").unwrap();
         let sources = Sources { model_description: md.to_str().unwrap(), documentation: doc.to_str().unwrap() };
         let generated = render(&sources, "1.2.3");
         fs::remove_dir_all(&dir).unwrap();
@@ -116,7 +116,11 @@ mod tests {
         assert!(g.rust.contains("pub const K: u32 = 2;"));
         assert!(g.rust.contains("pub const REAL_PARAMETERS: [(u32, &str, f64); 1] = [\n    (vr::K, \"k\", 2.0),\n];"));
         assert!(g.rust.contains("value_type: ValueType::Enumeration, causality: Causality::Parameter, variability: Variability::Fixed, start: Some(1.0), min: Some(1.0), max: Some(2.0), items: &[\"a\", \"b\"], dependencies: &[], state: false }"));
-        assert!(g.documentation.starts_with(&g.guid));
+        assert!(g.documentation.starts_with(&format!("{} FMI 2.0 Co-Simulation <h2>FMI 2.0 interface</h2>", g.guid)));
+        assert!(!g.documentation.contains("not FMI 2.0") && !g.documentation.contains("<!--"));
+        assert!(g.documentation.contains(
+            "<tr><td><code>u</code></td><td>0</td><td>input</td><td>continuous</td><td>Real</td><td>m</td><td>mm</td>"
+        ));
     }
 
     /// An output's direct dependencies come from its annotation, into the ModelStructure and
@@ -124,8 +128,8 @@ mod tests {
     #[test]
     fn direct_dependencies_come_from_the_annotation() {
         let annotated = XML.replace(
-            r#"description="an output"><Real/>"#,
-            r#"description="an output"><Real/><Annotations><Tool name="directDependencies"><Inputs names="u"/></Tool></Annotations>"#,
+            r#"description="an output"><Real unit="m"/>"#,
+            r#"description="an output"><Real unit="m"/><Annotations><Tool name="directDependencies"><Inputs names="u"/></Tool></Annotations>"#,
         );
         let g = render_xml(&annotated);
         assert!(g.model_description.contains("<Unknown index=\"2\" dependencies=\"1\"/>"), "{}", g.model_description);
@@ -137,8 +141,8 @@ mod tests {
     #[should_panic(expected = "y depends on k, which is no input")]
     fn a_dependency_must_be_an_input() {
         render_xml(&XML.replace(
-            r#"description="an output"><Real/>"#,
-            r#"description="an output"><Real/><Annotations><Tool name="directDependencies"><Inputs names="k"/></Tool></Annotations>"#,
+            r#"description="an output"><Real unit="m"/>"#,
+            r#"description="an output"><Real unit="m"/><Annotations><Tool name="directDependencies"><Inputs names="k"/></Tool></Annotations>"#,
         ));
     }
 
@@ -181,8 +185,8 @@ mod tests {
         )
         .replace(
             "  </ModelVariables>",
-            r#"    <ScalarVariable name="x" valueReference="4" causality="local" initial="calculated" description="a state"><Real nominal="0.5"/></ScalarVariable>
-    <ScalarVariable name="der(x)" valueReference="5" causality="local" initial="calculated" description="its rate"><Real derivative="x"/><Annotations><Tool name="directDependencies"><Knowns names="u x"/></Tool></Annotations></ScalarVariable>
+            r#"    <ScalarVariable name="x" valueReference="4" causality="local" initial="calculated" description="a state"><Real unit="m" nominal="0.5"/></ScalarVariable>
+    <ScalarVariable name="der(x)" valueReference="5" causality="local" initial="calculated" description="its rate"><Real unit="m/s" derivative="x"/><Annotations><Tool name="directDependencies"><Knowns names="u x"/></Tool></Annotations></ScalarVariable>
   </ModelVariables>"#,
         )
     }
@@ -191,7 +195,7 @@ mod tests {
     fn states_become_derivatives_and_a_rust_table() {
         let g = render_xml(&with_a_state(XML));
         let md = &g.model_description;
-        assert!(md.contains(r#"<Real derivative="5"/>"#), "{md}");
+        assert!(md.contains(r#"<Real unit="m/s" derivative="5"/>"#), "{md}");
         assert!(
             md.contains("<Derivatives>\n      <Unknown index=\"6\" dependencies=\"1 5\"/>\n    </Derivatives>"),
             "{md}"
@@ -260,6 +264,24 @@ mod tests {
     #[should_panic(expected = "event indicators need <ModelExchange>")]
     fn event_indicators_need_model_exchange() {
         render_xml(&XML.replace(r#"version="@VERSION@">"#, r#"version="@VERSION@" numberOfEventIndicators="1">"#));
+    }
+
+    #[test]
+    #[should_panic(expected = "y has no unit (`1` for a pure number)")]
+    fn every_real_has_a_unit() {
+        render_xml(&XML.replace(r#"<Real unit="m"/>"#, "<Real/>"));
+    }
+
+    #[test]
+    #[should_panic(expected = "y's unit km is not in <UnitDefinitions>")]
+    fn a_unit_is_declared() {
+        render_xml(&XML.replace(r#"<Real unit="m"/>"#, r#"<Real unit="km"/>"#));
+    }
+
+    #[test]
+    #[should_panic(expected = "k's displayUnit mm is no display unit of 1")]
+    fn a_display_unit_is_one_of_its_units() {
+        render_xml(&XML.replace(r#"<Real unit="1" start="2""#, r#"<Real unit="1" displayUnit="mm" start="2""#));
     }
 
     #[test]

@@ -19,6 +19,8 @@ use std::{env, fs, path::Path};
 
 use fmi2::codegen::{render, Sources, EVENT_INDICATORS_TOOL};
 
+mod documentation;
+
 type Attrs = Vec<(String, String)>;
 
 fn attributes(e: &BytesStart) -> Attrs {
@@ -117,8 +119,8 @@ fn value_references(fmi2_xml: &str) -> Vec<String> {
     }
 }
 
-/// The event indicators' names and descriptions, from the source's vendor annotation (fmi2's
-/// codegen checked that it names each of `numberOfEventIndicators`).
+/// The event indicators' names, descriptions and units, from the source's vendor annotation
+/// (fmi2's codegen checked that it names each of `numberOfEventIndicators`).
 fn event_indicators(fmi2_xml: &str) -> Vec<Attrs> {
     let mut reader = Reader::from_str(fmi2_xml);
     let (mut indicators, mut tool) = (Vec::new(), None);
@@ -129,12 +131,31 @@ fn event_indicators(fmi2_xml: &str) -> Vec<Attrs> {
                 "Tool" => tool = get(&attributes(&e), "name").map(str::to_owned),
                 "EventIndicator" if tool.as_deref() == Some(EVENT_INDICATORS_TOOL) => {
                     let attrs = attributes(&e);
-                    let field = |k: &str| (k.to_owned(), get(&attrs, k).expect("an event indicator's name").to_owned());
-                    indicators.push(vec![field("name"), field("description")]);
+                    let field = |k: &str| {
+                        let value =
+                            get(&attrs, k).unwrap_or_else(|| panic!("modelDescription: an event indicator has no {k}"));
+                        (k.to_owned(), value.to_owned())
+                    };
+                    indicators.push(vec![field("name"), field("description"), field("unit")]);
                 }
                 _ => {}
             },
             Event::End(e) if e.name().as_ref() == "Tool" => tool = None,
+            _ => {}
+        }
+    }
+}
+
+/// The names of the `<Unit>`s of `<UnitDefinitions>`: FMI 3.0's own variables need theirs.
+fn declared_units(fmi2_xml: &str) -> Vec<String> {
+    let mut reader = Reader::from_str(fmi2_xml);
+    let mut units = Vec::new();
+    loop {
+        match reader.read_event().expect("the rendered modelDescription is not well formed") {
+            Event::Eof => return units,
+            Event::Start(e) | Event::Empty(e) if e.name().as_ref() == "Unit" => {
+                units.extend(get(&attributes(&e), "name").map(str::to_owned))
+            }
             _ => {}
         }
     }
@@ -150,6 +171,12 @@ pub fn translate(fmi2_xml: &str) -> String {
     // Each event indicator's variable, after time: (value reference, name and description).
     let indicators: Vec<(String, Attrs)> =
         event_indicators(fmi2_xml).into_iter().enumerate().map(|(k, a)| ((vrs.len() + 1 + k).to_string(), a)).collect();
+    let units = declared_units(fmi2_xml);
+    for (name, unit) in
+        [("time", "s")].into_iter().chain(indicators.iter().map(|(_, a)| (a[0].1.as_str(), a[2].1.as_str())))
+    {
+        assert!(units.iter().any(|u| u == unit), "modelDescription: {name}'s unit {unit} is not in <UnitDefinitions>");
+    }
     let mut structure = String::new();
     let mut section = "";
     let mut co_simulation: Option<BytesStart> = None;
@@ -281,6 +308,7 @@ pub fn translate(fmi2_xml: &str) -> String {
                     ("causality".into(), "independent".into()),
                     ("variability".into(), "continuous".into()),
                     ("description".into(), "Simulation time (FMI 3.0's independent variable)".into()),
+                    ("unit".into(), "s".into()),
                 ];
                 assert!(
                     !fmi2_xml.contains("name=\"time\""),
@@ -293,6 +321,7 @@ pub fn translate(fmi2_xml: &str) -> String {
                     variable.push(("causality".into(), "local".into()));
                     variable.push(("variability".into(), "continuous".into()));
                     variable.push(attrs[1].clone());
+                    variable.push(attrs[2].clone());
                     writer.write_event(Event::Text(BytesText::from_escaped("\n  "))).unwrap();
                     writer.write_event(Event::Empty(element("Float64", &variable))).unwrap();
                 }
@@ -321,14 +350,28 @@ pub fn translate(fmi2_xml: &str) -> String {
 /// Where the FMI 3.0 texts go in OUT_DIR.
 pub const OUT_SUBDIR: &str = "fmi3";
 
-/// The FMI 3.0 modelDescription of `sources`, rendered as fmi2's codegen renders FMI 2.0's.
-pub fn render_fmi3(sources: &Sources, version: &str) -> String {
-    translate(&render(sources, version).model_description)
+/// What an FMI 3.0 archive carries of the sources, besides the binaries.
+pub struct Rendered {
+    /// The instantiation token: FMI 2.0's GUID of the same source.
+    pub guid: String,
+    pub model_description: String,
+    /// documentation/index.html, from the same template as FMI 2.0's page.
+    pub documentation: String,
+}
+
+/// The FMI 3.0 modelDescription and documentation page of `sources`, rendered as fmi2's codegen
+/// renders FMI 2.0's.
+pub fn render_fmi3(sources: &Sources, version: &str) -> Rendered {
+    let fmi2 = render(sources, version);
+    let model_description = translate(&fmi2.model_description);
+    let template = fs::read_to_string(sources.documentation).expect("read documentation template");
+    let documentation = documentation::page(&template, &model_description, &fmi2.guid, version);
+    Rendered { guid: fmi2.guid, model_description, documentation }
 }
 
 /// For build.rs, after `fmi2::codegen::generate`: writes `fmi3/modelDescription.xml` to OUT_DIR.
 pub fn generate(sources: &Sources) {
-    let xml = render_fmi3(sources, &env::var("CARGO_PKG_VERSION").unwrap());
+    let xml = render_fmi3(sources, &env::var("CARGO_PKG_VERSION").unwrap()).model_description;
     let out = Path::new(&env::var("OUT_DIR").unwrap()).join(OUT_SUBDIR);
     fs::create_dir_all(&out).unwrap();
     fs::write(out.join("modelDescription.xml"), xml).unwrap();
@@ -342,6 +385,7 @@ mod tests {
 <fmiModelDescription fmiVersion="2.0" modelName="T" guid="{1}" numberOfEventIndicators="0">
   <ModelExchange modelIdentifier="T" completedIntegratorStepNotNeeded="true" canGetAndSetFMUstate="true"/>
   <CoSimulation modelIdentifier="T" canInterpolateInputs="true" providesDirectionalDerivative="true"/>
+  <UnitDefinitions><Unit name="1"/><Unit name="s"><BaseUnit s="1"/></Unit></UnitDefinitions>
   <TypeDefinitions><SimpleType name="E"><Enumeration><Item name="a" value="1"/></Enumeration></SimpleType></TypeDefinitions>
   <ModelVariables>
     <ScalarVariable name="der(x)" valueReference="0" causality="output"><Real derivative="3"/>
@@ -368,7 +412,7 @@ mod tests {
             r#"<Float64 name="der(x)" valueReference="0" causality="output" derivative="2"/>"#,
             r#"<Float64 name="x" valueReference="2" nominal="1e5"/>"#,
             r#"<Enumeration name="e" valueReference="3" causality="parameter" variability="fixed" declaredType="E" start="1"/>"#,
-            r#"<Float64 name="time" valueReference="4" causality="independent" variability="continuous""#,
+            r#"<Float64 name="time" valueReference="4" causality="independent" variability="continuous" description="Simulation time (FMI 3.0&apos;s independent variable)" unit="s"/>"#,
             r#"<Output valueReference="0" dependencies="2"/>"#,
             r#"<ContinuousStateDerivative valueReference="0" dependencies="1 2" dependenciesKind="dependent fixed"/>"#,
             r#"<InitialUnknown valueReference="0"/>"#,
@@ -388,14 +432,14 @@ mod tests {
         let with = FMI2.replace(r#"numberOfEventIndicators="0""#, r#"numberOfEventIndicators="2""#).replace(
             "  <ModelVariables>",
             r#"  <VendorAnnotations><Tool name="other"><EventIndicator name="no"/></Tool>
-    <Tool name="eventIndicators"><EventIndicators><EventIndicator name="z1" description="one"/><EventIndicator name="z2" description="two"/></EventIndicators></Tool></VendorAnnotations>
+    <Tool name="eventIndicators"><EventIndicators><EventIndicator name="z1" description="one" unit="1"/><EventIndicator name="z2" description="two" unit="1"/></EventIndicators></Tool></VendorAnnotations>
   <ModelVariables>"#,
         );
         let xml = translate(&with);
         for expected in [
             r#"<Float64 name="time" valueReference="4" causality="independent""#,
-            r#"<Float64 name="z1" valueReference="5" causality="local" variability="continuous" description="one"/>"#,
-            r#"<Float64 name="z2" valueReference="6" causality="local" variability="continuous" description="two"/>"#,
+            r#"<Float64 name="z1" valueReference="5" causality="local" variability="continuous" description="one" unit="1"/>"#,
+            r#"<Float64 name="z2" valueReference="6" causality="local" variability="continuous" description="two" unit="1"/>"#,
             "<InitialUnknown valueReference=\"0\"/>\n    <EventIndicator valueReference=\"5\"/>\n    <EventIndicator valueReference=\"6\"/>\n  </ModelStructure>",
         ] {
             assert!(xml.contains(expected), "{expected} missing in\n{xml}");
@@ -404,6 +448,12 @@ mod tests {
             assert!(!xml.contains(gone), "{gone} left in\n{xml}");
         }
         assert!(!translate(FMI2).contains("EventIndicator"));
+    }
+
+    #[test]
+    #[should_panic(expected = "time's unit s is not in <UnitDefinitions>")]
+    fn time_needs_the_unit_s() {
+        translate(&FMI2.replace(r#"<Unit name="s"><BaseUnit s="1"/></Unit>"#, ""));
     }
 
     #[test]

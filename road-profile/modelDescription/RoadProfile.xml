@@ -11,7 +11,7 @@
   guid="@GUID@"
   description="ISO 8608 random road with speed bumps, potholes and steps, as the elevations under the four wheels of a vehicle (VehicleCargo's inputs q1-q4); the road is a function of distance"
   version="@VERSION@"
-  generationTool="VehicleCargo workspace, fmi2::codegen"
+  generationTool="VehicleCargo workspace build.rs"
   variableNamingConvention="structured"
   numberOfEventIndicators="0">
 
@@ -29,8 +29,10 @@
     providesDirectionalDerivative="true"/>
 
   <UnitDefinitions>
+    <Unit name="1"/>
     <Unit name="m"><BaseUnit m="1"/></Unit>
-    <Unit name="m/s"><BaseUnit m="1" s="-1"/></Unit>
+    <Unit name="m/s"><BaseUnit m="1" s="-1"/><DisplayUnit name="km/h" factor="3.6"/></Unit>
+    <Unit name="s"><BaseUnit s="1"/></Unit>
   </UnitDefinitions>
 
   <LogCategories>
@@ -46,7 +48,7 @@
   <ModelVariables>
   <ScalarVariable name="speed" valueReference="0" causality="input" variability="continuous"
       description="Vehicle speed along the road (a driver or powertrain FMU may set it); held over a step, or linear with an input derivative">
-    <Real unit="m/s" min="0" max="100" start="20"/>
+    <Real unit="m/s" displayUnit="km/h" min="0" max="100" start="20"/>
   </ScalarVariable>
   <ScalarVariable name="q1" valueReference="1" causality="output" variability="continuous" initial="calculated"
       description="Road elevation under the front-left wheel (VehicleCargo&#x27;s input q1), z up">
@@ -82,7 +84,7 @@
   </ScalarVariable>
   <ScalarVariable name="lr_correlation" valueReference="9" causality="parameter" variability="fixed"
       description="Coherence model: correlation coefficient of the left and right tracks (coherence lr_correlation^2 at every wavelength); 0 = independent tracks">
-    <Real min="0" max="1" start="0"/>
+    <Real unit="1" min="0" max="1" start="0"/>
   </ScalarVariable>
   <ScalarVariable name="event1_kind" valueReference="10" causality="parameter" variability="fixed"
       description="Transient event 1: 0 = none, 1 = speed bump (raised cosine), 2 = pothole (sunk cosine), 3 = step (lasting change of level)">

@@ -13,7 +13,7 @@
   guid="@GUID@"
   description="Discrete-time controller of VehicleCargo's two switchable orifice valves of the rear air springs (0 = closed: main chamber alone, stiff; 1 = open: main and auxiliary chamber joined, soft), each side from its own sensors: passive open or closed, on-off skyhook (Karnopp, Crosby and Harwood 1974), state-switched stiffness on the sign of h*dh/dt (Clark 2000), or frequency-selective switching on the dominant frequency of h"
   version="@VERSION@"
-  generationTool="VehicleCargo workspace, fmi2::codegen"
+  generationTool="VehicleCargo workspace build.rs"
   variableNamingConvention="structured"
   numberOfEventIndicators="0">
 
@@ -31,6 +31,7 @@
     providesDirectionalDerivative="true"/>
 
   <UnitDefinitions>
+    <Unit name="1"/>
     <Unit name="m"><BaseUnit m="1"/></Unit>
     <Unit name="m/s"><BaseUnit m="1" s="-1"/></Unit>
     <Unit name="s"><BaseUnit s="1"/></Unit>
@@ -86,12 +87,12 @@
   </ScalarVariable>
   <ScalarVariable name="valve_rl" valueReference="6" causality="output" variability="discrete" initial="calculated"
       description="Command of the rear-left orifice valve (VehicleCargo&#x27;s input valve_rl): exactly 0 (closed, stiff) or 1 (open, soft); follows from the current rear-left inputs and the controller&#x27;s state">
-    <Real min="0" max="1"/>
+    <Real unit="1" min="0" max="1"/>
     <Annotations><Tool name="directDependencies"><Inputs names="h_rl h_rl_vel body_rl_z_vel"/></Tool></Annotations>
   </ScalarVariable>
   <ScalarVariable name="valve_rr" valueReference="7" causality="output" variability="discrete" initial="calculated"
       description="Command of the rear-right orifice valve (VehicleCargo&#x27;s input valve_rr): exactly 0 (closed, stiff) or 1 (open, soft); follows from the current rear-right inputs and the controller&#x27;s state">
-    <Real min="0" max="1"/>
+    <Real unit="1" min="0" max="1"/>
     <Annotations><Tool name="directDependencies"><Inputs names="h_rr h_rr_vel body_rr_z_vel"/></Tool></Annotations>
   </ScalarVariable>
   <ScalarVariable name="freq_rl" valueReference="8" causality="local" variability="discrete" initial="calculated"

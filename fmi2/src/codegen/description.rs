@@ -63,6 +63,8 @@ pub(super) struct Description {
     /// Enumeration types: name → items (name, value), sorted by contiguous values.
     pub(super) enums: BTreeMap<String, Vec<(String, i64)>>,
     pub(super) log_categories: Vec<String>,
+    /// `<UnitDefinitions>`: each unit's name → the names of its display units.
+    pub(super) units: BTreeMap<String, Vec<String>>,
 }
 
 /// The annotation tool whose `<Inputs names="..."/>` lists a variable's direct dependencies.
@@ -83,6 +85,8 @@ pub(super) fn parse(xml: &str) -> Description {
     let mut event_indicators = 0;
     let mut event_indicator_names = Vec::new();
     let mut log_categories = Vec::new();
+    let mut units: BTreeMap<String, Vec<String>> = BTreeMap::new();
+    let mut unit: Option<String> = None;
     loop {
         match reader.read_event().expect("modelDescription XML is not well formed") {
             Event::Eof => break,
@@ -115,6 +119,18 @@ pub(super) fn parse(xml: &str) -> Description {
                         enums.entry(ty).or_default().push((attrs["name"].clone(), attrs["value"].parse().unwrap()));
                     }
                     "Category" => log_categories.push(attrs["name"].clone()),
+                    "Unit" => {
+                        let name = attrs.get("name").expect("a <Unit> without a name").clone();
+                        units.entry(name.clone()).or_default();
+                        unit = (!is_empty).then_some(name);
+                    }
+                    "DisplayUnit" => {
+                        let of = unit.as_ref().expect("<DisplayUnit> outside <Unit>");
+                        units
+                            .get_mut(of)
+                            .unwrap()
+                            .push(attrs.get("name").expect("a <DisplayUnit> without a name").clone());
+                    }
                     "ScalarVariable" => {
                         current = Some(ScalarVariable {
                             attrs,
@@ -151,6 +167,7 @@ pub(super) fn parse(xml: &str) -> Description {
             Event::End(e) => match e.name().as_ref() {
                 "ScalarVariable" => vars.push(current.take().unwrap()),
                 "SimpleType" => simple_type = None,
+                "Unit" => unit = None,
                 "Tool" => tool = None,
                 _ => {}
             },
@@ -186,6 +203,7 @@ pub(super) fn parse(xml: &str) -> Description {
         vars,
         enums,
         log_categories,
+        units,
     }
 }
 
@@ -204,6 +222,7 @@ pub(super) fn check(d: &Description) {
         let vr: usize = v.get("valueReference").expect("valueReference missing").parse().unwrap();
         assert_eq!(vr, i, "modelDescription: {} must have valueReference {i} (dense, in order)", v.name());
         assert!(v.get("description").is_some(), "modelDescription: {} has no description", v.name());
+        check_unit(&d.units, v);
         for known in &v.dependencies {
             let is_known = vars.iter().any(|u| u.name() == known && (u.causality() == "input" || is_state(vars, u)));
             assert!(is_known, "modelDescription: {} depends on {known}, which is no input or state", v.name());
@@ -233,6 +252,28 @@ pub(super) fn check(d: &Description) {
     let has_states = vars.iter().any(|v| v.derivative_of().is_some());
     let pairing = "modelDescription: continuous states (derivative attributes) and <ModelExchange> go together";
     assert_eq!(has_states, d.model_exchange, "{pairing}");
+}
+
+/// A Real states its unit (`1` for a pure number), one of `<UnitDefinitions>`, and its
+/// `displayUnit`, if any, is one its unit declares: FMI allows leaving either out, but a tool
+/// then shows a bare number or the base unit.
+fn check_unit(units: &BTreeMap<String, Vec<String>>, v: &ScalarVariable) {
+    if v.type_name != "Real" {
+        return;
+    }
+    let name = v.name();
+    let unit = v
+        .type_attrs
+        .get("unit")
+        .unwrap_or_else(|| panic!("modelDescription: {name} has no unit (`1` for a pure number)"));
+    let displays =
+        units.get(unit).unwrap_or_else(|| panic!("modelDescription: {name}'s unit {unit} is not in <UnitDefinitions>"));
+    if let Some(display) = v.type_attrs.get("displayUnit") {
+        assert!(
+            displays.contains(display),
+            "modelDescription: {name}'s displayUnit {display} is no display unit of {unit}"
+        );
+    }
 }
 
 /// Whether `v` is a continuous state: some variable is its derivative.

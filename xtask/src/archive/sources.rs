@@ -112,7 +112,7 @@ impl FmuCrate {
     }
 
     /// The modelDescription.xml of `standard` (FMI 3.0's translated from FMI 2.0's, as build.rs
-    /// does) and the documentation page.
+    /// does) and the documentation page of that standard.
     pub fn texts_in(&self, standard: Standard) -> Result<Texts> {
         let root = self.root();
         let model_description = root.join(self.model_description);
@@ -120,17 +120,18 @@ impl FmuCrate {
         let utf8 = |path: &Path| path.to_str().map(str::to_owned).ok_or(format!("{} is not UTF-8", path.display()));
         let (model_description, documentation) = (utf8(&model_description)?, utf8(&documentation)?);
         let sources = fmi2::codegen::Sources { model_description: &model_description, documentation: &documentation };
-        let generated = fmi2::codegen::render(&sources, &self.version()?);
-        let model_description = match standard {
-            Standard::Fmi2 => generated.model_description,
-            Standard::Fmi3 => fmi3::codegen::translate(&generated.model_description),
+        let version = self.version()?;
+        let (guid, model_description, documentation) = match standard {
+            Standard::Fmi2 => {
+                let g = fmi2::codegen::render(&sources, &version);
+                (g.guid, g.model_description, g.documentation)
+            }
+            Standard::Fmi3 => {
+                let r = fmi3::codegen::render_fmi3(&sources, &version);
+                (r.guid, r.model_description, r.documentation)
+            }
         };
-        Ok(Texts {
-            guid: generated.guid,
-            model_description,
-            documentation: generated.documentation,
-            documentation_files: self.documentation_files()?,
-        })
+        Ok(Texts { guid, model_description, documentation, documentation_files: self.documentation_files()? })
     }
 
     /// The files the documentation page shows, read from the workspace.
