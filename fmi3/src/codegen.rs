@@ -232,7 +232,11 @@ pub fn translate(fmi2_xml: &str) -> String {
                 }
                 (Inside::Nothing, "SimpleType") => inside = Inside::SimpleType(attrs),
                 (Inside::SimpleType(outer), ty @ ("Enumeration" | "Real" | "Integer")) => {
-                    let mut merged = std::mem::take(outer);
+                    // A type's description is optional in FMI 3.0, and fmpy up to 0.3.20 refuses
+                    // the whole file over it (its SimpleType takes no description): FMI 2.0's
+                    // archive keeps it, and each item keeps its own.
+                    let mut merged: Attrs =
+                        std::mem::take(outer).into_iter().filter(|(k, _)| k != "description").collect();
                     merged.extend(attrs);
                     let name = match ty {
                         "Enumeration" => "EnumerationType".to_string(),
@@ -386,7 +390,7 @@ mod tests {
   <ModelExchange modelIdentifier="T" completedIntegratorStepNotNeeded="true" canGetAndSetFMUstate="true"/>
   <CoSimulation modelIdentifier="T" canInterpolateInputs="true" providesDirectionalDerivative="true"/>
   <UnitDefinitions><Unit name="1"/><Unit name="s"><BaseUnit s="1"/></Unit></UnitDefinitions>
-  <TypeDefinitions><SimpleType name="E"><Enumeration><Item name="a" value="1"/></Enumeration></SimpleType></TypeDefinitions>
+  <TypeDefinitions><SimpleType name="E" description="a type"><Enumeration><Item name="a" value="1" description="an item"/></Enumeration></SimpleType></TypeDefinitions>
   <ModelVariables>
     <ScalarVariable name="der(x)" valueReference="0" causality="output"><Real derivative="3"/>
       <Annotations><Tool name="directDependencies"><States names="x"/></Tool></Annotations></ScalarVariable>
@@ -408,7 +412,7 @@ mod tests {
             r#"<fmiModelDescription fmiVersion="3.0" modelName="T" instantiationToken="{1}">"#,
             r#"<ModelExchange modelIdentifier="T" needsCompletedIntegratorStep="false" canGetAndSetFMUState="true"/>"#,
             r#"<CoSimulation modelIdentifier="T" providesDirectionalDerivatives="true" providesAdjointDerivatives="true" hasEventMode="false""#,
-            r#"<EnumerationType name="E"><Item name="a" value="1"/></EnumerationType>"#,
+            r#"<EnumerationType name="E"><Item name="a" value="1" description="an item"/></EnumerationType>"#,
             r#"<Float64 name="der(x)" valueReference="0" causality="output" derivative="2"/>"#,
             r#"<Float64 name="x" valueReference="2" nominal="1e5"/>"#,
             r#"<Enumeration name="e" valueReference="3" causality="parameter" variability="fixed" declaredType="E" start="1"/>"#,
