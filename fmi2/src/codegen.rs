@@ -7,484 +7,25 @@
 //! - `modelDescription.xml`: the XML with the derived GUID and a generated `<ModelStructure>`;
 //! - `index.html`: the documentation page, from `modelDescription/documentation.html`.
 
-use quick_xml::events::{BytesStart, Event};
-use quick_xml::{Reader, XmlVersion};
-use std::collections::{BTreeMap, HashSet};
-use std::fmt::Write as _;
+mod description;
+mod documentation;
+mod guid;
+mod model_structure;
+mod rust_table;
+
 use std::{env, fs, path::Path};
+
+pub use description::EVENT_INDICATORS_TOOL;
+use description::{derivatives, index_of};
+pub use documentation::{render_page, Page, Row};
 
 /// Where an FMU crate keeps its sources, relative to its manifest directory.
 pub struct Sources<'a> {
     /// The modelDescription with `guid="@GUID@"`, `version="@VERSION@"` and no ModelStructure.
     pub model_description: &'a str,
-    /// The documentation page, with `@VARIABLES@`, `@GUID@` and `@VERSION@` placeholders.
+    /// The documentation page, with `@STANDARD@`, `@INTERFACE@`, `@VARIABLES@`, `@GUID@` and
+    /// `@VERSION@` placeholders and blocks of one standard (`documentation::render_page`).
     pub documentation: &'a str,
-}
-
-/// One `<ScalarVariable>` with the attributes of its type element.
-struct ScalarVariable {
-    attrs: BTreeMap<String, String>,
-    type_name: String,
-    type_attrs: BTreeMap<String, String>,
-    /// The inputs and continuous states it depends on directly, by name:
-    /// `<Annotations><Tool name="directDependencies"><Knowns names="q1 x"/></Tool></Annotations>`
-    /// (the standard's slot for tool data, which holds one element; `<Inputs names="q1"/>` is
-    /// the same for a model without states).
-    dependencies: Vec<String>,
-}
-
-impl ScalarVariable {
-    fn get(&self, key: &str) -> Option<&str> {
-        self.attrs.get(key).map(String::as_str)
-    }
-    fn name(&self) -> &str {
-        self.get("name").unwrap()
-    }
-    fn causality(&self) -> &str {
-        self.get("causality").unwrap_or("local")
-    }
-    fn variability(&self) -> &str {
-        self.get("variability").unwrap_or("continuous")
-    }
-    /// The state whose derivative it is: the source names it (`derivative="x"`), the packed
-    /// XML carries its index, so renumbering the variables cannot leave it pointing elsewhere.
-    fn derivative_of(&self) -> Option<&str> {
-        self.type_attrs.get("derivative").map(String::as_str)
-    }
-}
-
-fn attributes(e: &BytesStart) -> BTreeMap<String, String> {
-    e.attributes()
-        .map(|a| {
-            let a = a.expect("malformed attribute");
-            let key = a.key.as_ref().to_string();
-            let value = a.normalized_value(XmlVersion::Implicit1_0).unwrap().into_owned();
-            (key, value)
-        })
-        .collect()
-}
-
-/// What the generator needs of a modelDescription.
-struct Description {
-    model_identifier: String,
-    /// Whether the source declares `<ModelExchange>` beside `<CoSimulation>`.
-    model_exchange: bool,
-    /// The root's `numberOfEventIndicators` (Model Exchange's state-event functions).
-    event_indicators: usize,
-    /// Their names, from the `eventIndicators` tool of `<VendorAnnotations>` (FMI 3.0 makes
-    /// each a variable), in fmi2GetEventIndicators' order.
-    event_indicator_names: Vec<String>,
-    vars: Vec<ScalarVariable>,
-    /// Enumeration types: name → items (name, value), sorted by contiguous values.
-    enums: BTreeMap<String, Vec<(String, i64)>>,
-    log_categories: Vec<String>,
-}
-
-/// The annotation tool whose `<Inputs names="..."/>` lists a variable's direct dependencies.
-const DEPENDENCIES_TOOL: &str = "directDependencies";
-/// The vendor annotation tool whose `<EventIndicators>` (FMI 2.0 allows a tool one element)
-/// name the event indicators, an `<EventIndicator name="..." description="..."/>` each.
-pub const EVENT_INDICATORS_TOOL: &str = "eventIndicators";
-
-fn parse(xml: &str) -> Description {
-    let mut reader = Reader::from_str(xml);
-    let mut vars = Vec::new();
-    let mut enums: BTreeMap<String, Vec<(String, i64)>> = BTreeMap::new();
-    let mut simple_type: Option<String> = None;
-    let mut current: Option<ScalarVariable> = None;
-    let mut tool: Option<String> = None;
-    let mut model_identifier = None;
-    let mut model_exchange = None;
-    let mut event_indicators = 0;
-    let mut event_indicator_names = Vec::new();
-    let mut log_categories = Vec::new();
-    loop {
-        match reader.read_event().expect("modelDescription XML is not well formed") {
-            Event::Eof => break,
-            ev @ (Event::Start(_) | Event::Empty(_)) => {
-                let is_empty = matches!(ev, Event::Empty(_));
-                let (Event::Start(e) | Event::Empty(e)) = ev else { unreachable!() };
-                let tag = e.name().as_ref().to_string();
-                let attrs = attributes(&e);
-                match tag.as_str() {
-                    "ModelStructure" => {
-                        panic!("modelDescription: <ModelStructure> is generated by build.rs; remove it")
-                    }
-                    "fmiModelDescription" => {
-                        event_indicators = attrs
-                            .get("numberOfEventIndicators")
-                            .map_or(0, |n| n.parse().expect("modelDescription: numberOfEventIndicators is not a count"))
-                    }
-                    "SimpleType" => simple_type = attrs.get("name").cloned(),
-                    "CoSimulation" => model_identifier = attrs.get("modelIdentifier").cloned(),
-                    "ModelExchange" => {
-                        // FMI Library skips an element out of the schema's order.
-                        assert!(
-                            model_identifier.is_none(),
-                            "modelDescription: <ModelExchange> comes before <CoSimulation>"
-                        );
-                        model_exchange = attrs.get("modelIdentifier").cloned()
-                    }
-                    "Item" => {
-                        let ty = simple_type.clone().expect("<Item> outside <SimpleType>");
-                        enums.entry(ty).or_default().push((attrs["name"].clone(), attrs["value"].parse().unwrap()));
-                    }
-                    "Category" => log_categories.push(attrs["name"].clone()),
-                    "ScalarVariable" => {
-                        current = Some(ScalarVariable {
-                            attrs,
-                            type_name: String::new(),
-                            type_attrs: BTreeMap::new(),
-                            dependencies: Vec::new(),
-                        })
-                    }
-                    "Tool" => tool = attrs.get("name").cloned(),
-                    "EventIndicator" if tool.as_deref() == Some(EVENT_INDICATORS_TOOL) => {
-                        assert!(
-                            attrs.contains_key("description"),
-                            "modelDescription: an event indicator has no description"
-                        );
-                        event_indicator_names.push(attrs.get("name").expect("an event indicator has no name").clone())
-                    }
-                    "Inputs" | "Knowns" if tool.as_deref() == Some(DEPENDENCIES_TOOL) => {
-                        let v = current.as_mut().expect("directDependencies outside a <ScalarVariable>");
-                        v.dependencies.extend(attrs["names"].split_whitespace().map(String::from));
-                    }
-                    "Real" | "Integer" | "Boolean" | "String" | "Enumeration" => {
-                        if let Some(v) = current.as_mut() {
-                            v.type_name = tag.clone();
-                            v.type_attrs = attrs;
-                        }
-                    }
-                    _ => {}
-                }
-                // A self-closed <ScalarVariable/> has no type element; check() refuses it.
-                if is_empty && tag == "ScalarVariable" {
-                    vars.push(current.take().unwrap());
-                }
-            }
-            Event::End(e) => match e.name().as_ref() {
-                "ScalarVariable" => vars.push(current.take().unwrap()),
-                "SimpleType" => simple_type = None,
-                "Tool" => tool = None,
-                _ => {}
-            },
-            _ => {}
-        }
-    }
-    for (name, items) in enums.iter_mut() {
-        items.sort_by_key(|(_, value)| *value);
-        let contiguous = items.windows(2).all(|w| w[1].1 == w[0].1 + 1);
-        assert!(contiguous, "modelDescription: enumeration {name} must have contiguous item values");
-    }
-    let model_identifier = model_identifier.expect("modelDescription: no <CoSimulation modelIdentifier=...>");
-    if let Some(me) = &model_exchange {
-        assert_eq!(
-            me, &model_identifier,
-            "modelDescription: ModelExchange and CoSimulation must share the modelIdentifier"
-        );
-    }
-    assert!(
-        event_indicators == 0 || model_exchange.is_some(),
-        "modelDescription: event indicators need <ModelExchange>"
-    );
-    assert_eq!(
-        event_indicator_names.len(),
-        event_indicators,
-        "modelDescription: the {EVENT_INDICATORS_TOOL} annotation must name each of the numberOfEventIndicators"
-    );
-    Description {
-        model_identifier,
-        model_exchange: model_exchange.is_some(),
-        event_indicators,
-        event_indicator_names,
-        vars,
-        enums,
-        log_categories,
-    }
-}
-
-fn check(d: &Description) {
-    let vars = &d.vars;
-    let layer: Vec<&str> = crate::logger::CATEGORIES.to_vec();
-    assert_eq!(
-        d.log_categories.iter().map(String::as_str).collect::<Vec<_>>(),
-        layer,
-        "modelDescription: <LogCategories> must list exactly the categories the FMI layer logs to, in its order"
-    );
-    let mut names = HashSet::new();
-    for (i, v) in vars.iter().enumerate() {
-        assert!(names.insert(v.name().to_string()), "modelDescription: duplicate name {}", v.name());
-        assert!(!v.type_name.is_empty(), "modelDescription: {} has no type element", v.name());
-        let vr: usize = v.get("valueReference").expect("valueReference missing").parse().unwrap();
-        assert_eq!(vr, i, "modelDescription: {} must have valueReference {i} (dense, in order)", v.name());
-        assert!(v.get("description").is_some(), "modelDescription: {} has no description", v.name());
-        for known in &v.dependencies {
-            let is_known = vars.iter().any(|u| u.name() == known && (u.causality() == "input" || is_state(vars, u)));
-            assert!(is_known, "modelDescription: {} depends on {known}, which is no input or state", v.name());
-            let unknown = v.causality() == "output" || v.derivative_of().is_some();
-            assert!(unknown, "modelDescription: only outputs and derivatives declare directDependencies");
-        }
-        if let Some(state) = v.derivative_of() {
-            let s = vars.iter().find(|u| u.name() == state);
-            let s =
-                s.unwrap_or_else(|| panic!("modelDescription: {} is the derivative of {state}, no variable", v.name()));
-            let real = s.type_name == "Real" && v.type_name == "Real" && s.variability() == "continuous";
-            assert!(real, "modelDescription: a state and its derivative {} are continuous Reals", v.name());
-            assert!(
-                matches!(s.causality(), "local" | "output"),
-                "modelDescription: state {state} must be a local or an output"
-            );
-            let twice = vars.iter().filter(|u| u.derivative_of() == Some(state)).count();
-            assert_eq!(twice, 1, "modelDescription: {state} has {twice} derivatives");
-        }
-    }
-    for name in &d.event_indicator_names {
-        assert!(
-            names.insert(name.clone()),
-            "modelDescription: event indicator {name} has a variable's or another's name"
-        );
-    }
-    let has_states = vars.iter().any(|v| v.derivative_of().is_some());
-    let pairing = "modelDescription: continuous states (derivative attributes) and <ModelExchange> go together";
-    assert_eq!(has_states, d.model_exchange, "{pairing}");
-}
-
-/// Whether `v` is a continuous state: some variable is its derivative.
-fn is_state(vars: &[ScalarVariable], v: &ScalarVariable) -> bool {
-    vars.iter().any(|u| u.derivative_of() == Some(v.name()))
-}
-
-/// The 1-based index of the variable called `name`.
-fn index_of(vars: &[ScalarVariable], name: &str) -> usize {
-    vars.iter().position(|u| u.name() == name).unwrap() + 1
-}
-
-/// The derivatives in `<Derivatives>` order (their own order in the table), with their states.
-fn derivatives(vars: &[ScalarVariable]) -> impl Iterator<Item = (usize, &ScalarVariable)> {
-    vars.iter().enumerate().filter(|(_, v)| v.derivative_of().is_some())
-}
-
-/// The 1-based indices of the inputs `v` depends on directly (ModelStructure's numbering).
-fn dependency_indices(vars: &[ScalarVariable], v: &ScalarVariable) -> Vec<usize> {
-    let mut indices: Vec<usize> = v.dependencies.iter().map(|name| index_of(vars, name)).collect();
-    indices.sort_unstable();
-    indices
-}
-
-/// FNV-1a over 128 bits: a stable fingerprint with no dependency.
-fn fnv1a128(data: &[u8]) -> u128 {
-    let mut h: u128 = 0x6c62272e07bb014262b821756295c58d;
-    for &b in data {
-        h ^= b as u128;
-        h = h.wrapping_mul(0x0000000001000000000000000000013B);
-    }
-    h
-}
-
-/// The GUID is a fingerprint of the interface (every attribute of every variable and its type,
-/// descriptions aside), so it changes exactly when an importer's view of the table changes.
-fn guid(d: &Description) -> String {
-    let mut canon = format!("{}\n", d.model_identifier);
-    for v in &d.vars {
-        for (k, val) in v.attrs.iter().filter(|(k, _)| *k != "description") {
-            write!(canon, "{k}={val};").unwrap();
-        }
-        write!(canon, "{}:", v.type_name).unwrap();
-        for (k, val) in &v.type_attrs {
-            write!(canon, "{k}={val};").unwrap();
-        }
-        if !v.dependencies.is_empty() {
-            write!(canon, "depends on {:?}", v.dependencies).unwrap();
-        }
-        canon.push('\n');
-    }
-    writeln!(canon, "{:?}", d.enums).unwrap();
-    if d.event_indicators > 0 {
-        writeln!(canon, "event indicators: {:?}", d.event_indicator_names).unwrap();
-    }
-    let h = format!("{:032x}", fnv1a128(canon.as_bytes()));
-    format!("{{{}-{}-{}-{}-{}}}", &h[0..8], &h[8..12], &h[12..16], &h[16..20], &h[20..32])
-}
-
-/// `body_z` → `BODY_Z`, `der(p1_rl)` → `DER_P1_RL`.
-fn rust_ident(name: &str) -> String {
-    let plain = name.strip_prefix("der(").and_then(|n| n.strip_suffix(')')).map(|n| format!("der_{n}"));
-    plain.as_deref().unwrap_or(name).replace(|c: char| !c.is_ascii_alphanumeric(), "_").to_ascii_uppercase()
-}
-
-fn opt_f64(v: Option<f64>) -> String {
-    match v {
-        Some(x) => format!("Some({x:?})"),
-        None => "None".into(),
-    }
-}
-
-fn num(v: &ScalarVariable, key: &str) -> Option<f64> {
-    v.type_attrs.get(key).map(|s| s.parse().unwrap_or_else(|_| panic!("{}: bad {key}", v.name())))
-}
-
-/// `rk4` → `Rk4`, `air` → `Air`: an item or causality name as a Rust variant.
-fn camel(s: &str) -> String {
-    let mut c = s.chars();
-    c.next().unwrap().to_ascii_uppercase().to_string() + c.as_str()
-}
-
-/// One Rust enum per enumeration type, with its items' XML names and values: the glue matches
-/// on it exhaustively, so an item added to the XML fails to compile until it is handled.
-fn generate_enum(out: &mut String, name: &str, items: &[(String, i64)]) {
-    writeln!(out, "/// The enumeration type `{name}` of the modelDescription.").unwrap();
-    writeln!(out, "#[derive(Clone, Copy, Debug, PartialEq, Eq)]\npub enum {name} {{").unwrap();
-    for (item, value) in items {
-        writeln!(out, "    {} = {value},", camel(item)).unwrap();
-    }
-    writeln!(out, "}}\nimpl {name} {{").unwrap();
-    let variants: Vec<String> = items.iter().map(|(item, _)| format!("Self::{}", camel(item))).collect();
-    writeln!(out, "    pub const ITEMS: [Self; {}] = [{}];", items.len(), variants.join(", ")).unwrap();
-    writeln!(out, "    pub fn from_value(value: i32) -> Option<Self> {{").unwrap();
-    writeln!(out, "        Self::ITEMS.into_iter().find(|item| *item as i32 == value)\n    }}").unwrap();
-    writeln!(out, "    pub fn name(self) -> &'static str {{\n        match self {{").unwrap();
-    for (item, _) in items {
-        writeln!(out, "            Self::{} => {item:?},", camel(item)).unwrap();
-    }
-    writeln!(out, "        }}\n    }}\n}}").unwrap();
-}
-
-fn generate_rust(d: &Description, guid: &str) -> String {
-    let (vars, enums) = (&d.vars, &d.enums);
-    let mut out = String::new();
-    writeln!(out, "// Generated by fmi2::codegen from the modelDescription source. Do not edit.").unwrap();
-    writeln!(out, "/// Derived from the variable table; checked in fmi2Instantiate.").unwrap();
-    writeln!(out, "pub const GUID: &str = {guid:?};").unwrap();
-    writeln!(out, "/// The value references, one constant per variable name.").unwrap();
-    writeln!(out, "pub mod vr {{").unwrap();
-    for v in vars {
-        writeln!(out, "    pub const {}: u32 = {};", rust_ident(v.name()), v.get("valueReference").unwrap()).unwrap();
-    }
-    writeln!(out, "}}").unwrap();
-    for (name, items) in enums {
-        generate_enum(&mut out, name, items);
-    }
-    writeln!(out, "/// Indexed by value reference.").unwrap();
-    writeln!(out, "pub static VARIABLES: [Variable; {}] = [", vars.len()).unwrap();
-    for v in vars {
-        let (ty, min, max, items) = match v.type_name.as_str() {
-            "Enumeration" => {
-                let items = &enums[&v.type_attrs["declaredType"]];
-                let names: Vec<&str> = items.iter().map(|(name, _)| name.as_str()).collect();
-                let range = (Some(items[0].1 as f64), Some(items.last().unwrap().1 as f64));
-                ("Enumeration", range.0, range.1, names)
-            }
-            other => (other, num(v, "min"), num(v, "max"), Vec::new()),
-        };
-        let dependencies: Vec<String> = v.dependencies.iter().map(|name| format!("vr::{}", rust_ident(name))).collect();
-        writeln!(
-            out,
-            "    Variable {{ name: {:?}, vr: {}, value_type: ValueType::{ty}, causality: Causality::{}, variability: Variability::{}, start: {}, min: {}, max: {}, items: &{items:?}, dependencies: &[{}], state: {} }},",
-            v.name(),
-            v.get("valueReference").unwrap(),
-            camel(v.causality()),
-            camel(v.variability()),
-            opt_f64(num(v, "start")),
-            opt_f64(min),
-            opt_f64(max),
-            dependencies.join(", "),
-            is_state(vars, v),
-        )
-        .unwrap();
-    }
-    writeln!(out, "];").unwrap();
-    let reals: Vec<&ScalarVariable> =
-        vars.iter().filter(|v| v.causality() == "parameter" && v.type_name == "Real").collect();
-    writeln!(out, "/// The Real parameters: value reference, name and start value, in value-reference order.").unwrap();
-    writeln!(out, "pub const REAL_PARAMETERS: [(u32, &str, f64); {}] = [", reals.len()).unwrap();
-    for v in reals {
-        let start = num(v, "start").unwrap_or_else(|| panic!("modelDescription: parameter {} has no start", v.name()));
-        writeln!(out, "    (vr::{}, {:?}, {start:?}),", rust_ident(v.name()), v.name()).unwrap();
-    }
-    writeln!(out, "];").unwrap();
-    writeln!(out, "/// Whether the FMU offers Model Exchange beside Co-Simulation.").unwrap();
-    writeln!(out, "pub const MODEL_EXCHANGE: bool = {};", d.model_exchange).unwrap();
-    writeln!(out, "/// Model Exchange's event indicators (`numberOfEventIndicators`).").unwrap();
-    writeln!(out, "pub const EVENT_INDICATORS: usize = {};", d.event_indicators).unwrap();
-    let states: Vec<_> = derivatives(vars).collect();
-    writeln!(out, "/// The continuous states, in `<Derivatives>` order.").unwrap();
-    writeln!(out, "pub const STATES: [fmi2::ContinuousState; {}] = [", states.len()).unwrap();
-    for (_, der) in states {
-        let state = &vars[index_of(vars, der.derivative_of().unwrap()) - 1];
-        let nominal = num(state, "nominal").unwrap_or(1.0);
-        let (s, dv) = (rust_ident(state.name()), rust_ident(der.name()));
-        writeln!(out, "    fmi2::ContinuousState {{ state: vr::{s}, derivative: vr::{dv}, nominal: {nominal:?} }},")
-            .unwrap();
-    }
-    writeln!(out, "];").unwrap();
-    out
-}
-
-fn model_structure(vars: &[ScalarVariable]) -> String {
-    let index = |pred: &dyn Fn(&ScalarVariable) -> bool| -> Vec<usize> {
-        vars.iter().enumerate().filter(|(_, v)| pred(v)).map(|(i, _)| i + 1).collect()
-    };
-    let outputs = index(&|v| v.causality() == "output");
-    // Outputs, calculated parameters, and states and derivatives the FMU computes at the start.
-    let initial = index(&|v| {
-        let computed = v.get("initial").unwrap_or("calculated") != "exact";
-        v.causality() == "calculatedParameter"
-            || (v.causality() == "output" && computed)
-            || ((is_state(vars, v) || v.derivative_of().is_some()) && computed)
-    });
-    let unknown = |s: &mut String, i: usize| {
-        let dependencies = dependency_indices(vars, &vars[i - 1]).iter().map(usize::to_string).collect::<Vec<_>>();
-        writeln!(s, "      <Unknown index=\"{i}\" dependencies=\"{}\"/>", dependencies.join(" ")).unwrap();
-    };
-    let mut s = String::from("  <ModelStructure>\n    <Outputs>\n");
-    for i in outputs {
-        unknown(&mut s, i);
-    }
-    s.push_str("    </Outputs>\n");
-    if vars.iter().any(|v| v.derivative_of().is_some()) {
-        s.push_str("    <Derivatives>\n");
-        for (i, _) in derivatives(vars) {
-            unknown(&mut s, i + 1);
-        }
-        s.push_str("    </Derivatives>\n");
-    }
-    s.push_str("    <InitialUnknowns>\n");
-    for i in initial {
-        writeln!(s, "      <Unknown index=\"{i}\"/>").unwrap();
-    }
-    s.push_str("    </InitialUnknowns>\n  </ModelStructure>\n\n");
-    s
-}
-
-fn escape_html(s: &str) -> String {
-    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
-}
-
-fn variables_html(vars: &[ScalarVariable]) -> String {
-    let mut s = String::from(
-        "<table>\n<tr><th>name</th><th>vr</th><th>causality</th><th>variability</th><th>type</th><th>unit</th><th>start</th><th>min</th><th>max</th><th>description</th></tr>\n",
-    );
-    for v in vars {
-        let t = |k: &str| v.type_attrs.get(k).map(String::as_str).unwrap_or("");
-        let ty = v.type_attrs.get("declaredType").map(String::as_str).unwrap_or(&v.type_name);
-        writeln!(
-            s,
-            "<tr><td><code>{}</code></td><td>{}</td><td>{}</td><td>{}</td><td>{ty}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
-            v.name(),
-            v.get("valueReference").unwrap(),
-            v.causality(),
-            v.variability(),
-            t("unit"),
-            t("start"),
-            t("min"),
-            t("max"),
-            escape_html(v.get("description").unwrap()),
-        )
-        .unwrap();
-    }
-    s.push_str("</table>\n");
-    s
 }
 
 /// Everything generated from one modelDescription source.
@@ -502,24 +43,23 @@ pub struct Generated {
 /// The packer calls this too, so the packed XML is the one the binary was built from.
 pub fn render(sources: &Sources, version: &str) -> Generated {
     let xml = fs::read_to_string(sources.model_description).expect("read modelDescription source");
-    let description = parse(&xml);
+    let description = description::parse(&xml);
     let vars = &description.vars;
-    check(&description);
-    let guid = guid(&description);
+    description::check(&description);
+    let guid = guid::guid(&description);
     let closing = "</fmiModelDescription>";
-    let mut model_description =
-        xml.replace("@GUID@", &guid).replace("@VERSION@", version).replace(closing, &(model_structure(vars) + closing));
+    let mut model_description = xml
+        .replace("@GUID@", &guid)
+        .replace("@VERSION@", version)
+        .replace(closing, &(model_structure::model_structure(vars) + closing));
     for (_, der) in derivatives(vars) {
         let state = der.derivative_of().unwrap();
         let named = format!("derivative=\"{state}\"");
         model_description = model_description.replace(&named, &format!("derivative=\"{}\"", index_of(vars, state)));
     }
-    let documentation = fs::read_to_string(sources.documentation)
-        .expect("read documentation template")
-        .replace("@GUID@", &guid)
-        .replace("@VERSION@", version)
-        .replace("@VARIABLES@", &variables_html(vars));
-    Generated { rust: generate_rust(&description, &guid), guid, model_description, documentation }
+    let template = fs::read_to_string(sources.documentation).expect("read documentation template");
+    let documentation = render_page(&template, &guid, version, &documentation::fmi2_page(&description));
+    Generated { rust: rust_table::generate_rust(&description, &guid), guid, model_description, documentation }
 }
 
 /// For build.rs: writes `variables.rs`, `modelDescription.xml` and `index.html` to OUT_DIR.
@@ -542,11 +82,12 @@ mod tests {
 <fmiModelDescription fmiVersion="2.0" modelName="T" guid="@GUID@" version="@VERSION@">
   <CoSimulation modelIdentifier="T"/>
   <TypeDefinitions><SimpleType name="E"><Enumeration><Item name="a" value="1"/><Item name="b" value="2"/></Enumeration></SimpleType></TypeDefinitions>
+  <UnitDefinitions><Unit name="1"/><Unit name="m"><BaseUnit m="1"/><DisplayUnit name="mm" factor="1000"/></Unit><Unit name="m/s"><BaseUnit m="1" s="-1"/></Unit></UnitDefinitions>
   <LogCategories><Category name="logEvents"/><Category name="logStatusWarning"/><Category name="logStatusError"/><Category name="logStatusFatal"/><Category name="logAll"/></LogCategories>
   <ModelVariables>
-    <ScalarVariable name="u" valueReference="0" causality="input" description="an input"><Real start="0"/></ScalarVariable>
-    <ScalarVariable name="y" valueReference="1" causality="output" description="an output"><Real/></ScalarVariable>
-    <ScalarVariable name="k" valueReference="2" causality="parameter" variability="fixed" description="a gain"><Real start="2" min="0" max="5"/></ScalarVariable>
+    <ScalarVariable name="u" valueReference="0" causality="input" description="an input"><Real unit="m" displayUnit="mm" start="0"/></ScalarVariable>
+    <ScalarVariable name="y" valueReference="1" causality="output" description="an output"><Real unit="m"/></ScalarVariable>
+    <ScalarVariable name="k" valueReference="2" causality="parameter" variability="fixed" description="a gain"><Real unit="1" start="2" min="0" max="5"/></ScalarVariable>
     <ScalarVariable name="e" valueReference="3" causality="parameter" variability="fixed" description="a choice"><Enumeration declaredType="E" start="1"/></ScalarVariable>
   </ModelVariables>
 </fmiModelDescription>"#;
@@ -559,7 +100,7 @@ mod tests {
         fs::create_dir_all(&dir).unwrap();
         let (md, doc) = (dir.join("md.xml"), dir.join("doc.html"));
         fs::write(&md, xml).unwrap();
-        fs::write(&doc, "@GUID@ @VARIABLES@").unwrap();
+        fs::write(&doc, "@GUID@ @STANDARD@<!--fmi3-->not FMI 2.0<!--/fmi3--> @INTERFACE@ @VARIABLES@").unwrap();
         let sources = Sources { model_description: md.to_str().unwrap(), documentation: doc.to_str().unwrap() };
         let generated = render(&sources, "1.2.3");
         fs::remove_dir_all(&dir).unwrap();
@@ -575,7 +116,11 @@ mod tests {
         assert!(g.rust.contains("pub const K: u32 = 2;"));
         assert!(g.rust.contains("pub const REAL_PARAMETERS: [(u32, &str, f64); 1] = [\n    (vr::K, \"k\", 2.0),\n];"));
         assert!(g.rust.contains("value_type: ValueType::Enumeration, causality: Causality::Parameter, variability: Variability::Fixed, start: Some(1.0), min: Some(1.0), max: Some(2.0), items: &[\"a\", \"b\"], dependencies: &[], state: false }"));
-        assert!(g.documentation.starts_with(&g.guid));
+        assert!(g.documentation.starts_with(&format!("{} FMI 2.0 Co-Simulation <h2>FMI 2.0 interface</h2>", g.guid)));
+        assert!(!g.documentation.contains("not FMI 2.0") && !g.documentation.contains("<!--"));
+        assert!(g.documentation.contains(
+            "<tr><td><code>u</code></td><td>0</td><td>input</td><td>continuous</td><td>Real</td><td>m</td><td>mm</td>"
+        ));
     }
 
     /// An output's direct dependencies come from its annotation, into the ModelStructure and
@@ -583,8 +128,8 @@ mod tests {
     #[test]
     fn direct_dependencies_come_from_the_annotation() {
         let annotated = XML.replace(
-            r#"description="an output"><Real/>"#,
-            r#"description="an output"><Real/><Annotations><Tool name="directDependencies"><Inputs names="u"/></Tool></Annotations>"#,
+            r#"description="an output"><Real unit="m"/>"#,
+            r#"description="an output"><Real unit="m"/><Annotations><Tool name="directDependencies"><Inputs names="u"/></Tool></Annotations>"#,
         );
         let g = render_xml(&annotated);
         assert!(g.model_description.contains("<Unknown index=\"2\" dependencies=\"1\"/>"), "{}", g.model_description);
@@ -596,8 +141,8 @@ mod tests {
     #[should_panic(expected = "y depends on k, which is no input")]
     fn a_dependency_must_be_an_input() {
         render_xml(&XML.replace(
-            r#"description="an output"><Real/>"#,
-            r#"description="an output"><Real/><Annotations><Tool name="directDependencies"><Inputs names="k"/></Tool></Annotations>"#,
+            r#"description="an output"><Real unit="m"/>"#,
+            r#"description="an output"><Real unit="m"/><Annotations><Tool name="directDependencies"><Inputs names="k"/></Tool></Annotations>"#,
         ));
     }
 
@@ -640,8 +185,8 @@ mod tests {
         )
         .replace(
             "  </ModelVariables>",
-            r#"    <ScalarVariable name="x" valueReference="4" causality="local" initial="calculated" description="a state"><Real nominal="0.5"/></ScalarVariable>
-    <ScalarVariable name="der(x)" valueReference="5" causality="local" initial="calculated" description="its rate"><Real derivative="x"/><Annotations><Tool name="directDependencies"><Knowns names="u x"/></Tool></Annotations></ScalarVariable>
+            r#"    <ScalarVariable name="x" valueReference="4" causality="local" initial="calculated" description="a state"><Real unit="m" nominal="0.5"/></ScalarVariable>
+    <ScalarVariable name="der(x)" valueReference="5" causality="local" initial="calculated" description="its rate"><Real unit="m/s" derivative="x"/><Annotations><Tool name="directDependencies"><Knowns names="u x"/></Tool></Annotations></ScalarVariable>
   </ModelVariables>"#,
         )
     }
@@ -650,7 +195,7 @@ mod tests {
     fn states_become_derivatives_and_a_rust_table() {
         let g = render_xml(&with_a_state(XML));
         let md = &g.model_description;
-        assert!(md.contains(r#"<Real derivative="5"/>"#), "{md}");
+        assert!(md.contains(r#"<Real unit="m/s" derivative="5"/>"#), "{md}");
         assert!(
             md.contains("<Derivatives>\n      <Unknown index=\"6\" dependencies=\"1 5\"/>\n    </Derivatives>"),
             "{md}"
@@ -719,6 +264,24 @@ mod tests {
     #[should_panic(expected = "event indicators need <ModelExchange>")]
     fn event_indicators_need_model_exchange() {
         render_xml(&XML.replace(r#"version="@VERSION@">"#, r#"version="@VERSION@" numberOfEventIndicators="1">"#));
+    }
+
+    #[test]
+    #[should_panic(expected = "y has no unit (`1` for a pure number)")]
+    fn every_real_has_a_unit() {
+        render_xml(&XML.replace(r#"<Real unit="m"/>"#, "<Real/>"));
+    }
+
+    #[test]
+    #[should_panic(expected = "y's unit km is not in <UnitDefinitions>")]
+    fn a_unit_is_declared() {
+        render_xml(&XML.replace(r#"<Real unit="m"/>"#, r#"<Real unit="km"/>"#));
+    }
+
+    #[test]
+    #[should_panic(expected = "k's displayUnit mm is no display unit of 1")]
+    fn a_display_unit_is_one_of_its_units() {
+        render_xml(&XML.replace(r#"<Real unit="1" start="2""#, r#"<Real unit="1" displayUnit="mm" start="2""#));
     }
 
     #[test]
