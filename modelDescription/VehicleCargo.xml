@@ -13,7 +13,7 @@
   version="@VERSION@"
   generationTool="VehicleCargo build.rs"
   variableNamingConvention="structured"
-  numberOfEventIndicators="12">
+  numberOfEventIndicators="20">
 
   <ModelExchange
     modelIdentifier="VehicleCargo"
@@ -61,6 +61,8 @@
     <Unit name="Pa/s"><BaseUnit kg="1" m="-1" s="-3"/></Unit>
     <Unit name="Pa.s/kg"><BaseUnit m="-1" s="-1"/></Unit>
     <Unit name="J/(kg.K)"><BaseUnit m="2" s="-2" K="-1"/></Unit>
+    <Unit name="W/K"><BaseUnit kg="1" m="2" s="-3" K="-1"/></Unit>
+    <Unit name="K/s"><BaseUnit s="-1" K="1"/></Unit>
   </UnitDefinitions>
 
   <TypeDefinitions>
@@ -119,6 +121,14 @@
       <EventIndicator name="contact_cushion2_fr" description="The upper cushion's total compression at its front-right footprint corner over the static one: 1 at rest, zero where that corner lifts off"/>
       <EventIndicator name="contact_cushion2_rl" description="The upper cushion's total compression at its rear-left footprint corner over the static one: 1 at rest, zero where that corner lifts off"/>
       <EventIndicator name="contact_cushion2_rr" description="The upper cushion's total compression at its rear-right footprint corner over the static one: 1 at rest, zero where that corner lifts off"/>
+      <EventIndicator name="contact_bump_fl" description="The front-left suspension's free compression travel left to its bump stop over bump_clearance: 1 at rest, zero where the stop is reached (nonlinear mode; 1 in the linear mode)"/>
+      <EventIndicator name="contact_bump_fr" description="The front-right suspension's free compression travel left to its bump stop over bump_clearance: 1 at rest, zero where the stop is reached (nonlinear mode; 1 in the linear mode)"/>
+      <EventIndicator name="contact_bump_rl" description="The rear-left suspension's free compression travel left to its bump stop over bump_clearance: 1 at rest, zero where the stop is reached (nonlinear mode; 1 in the linear mode)"/>
+      <EventIndicator name="contact_bump_rr" description="The rear-right suspension's free compression travel left to its bump stop over bump_clearance: 1 at rest, zero where the stop is reached (nonlinear mode; 1 in the linear mode)"/>
+      <EventIndicator name="contact_rebound_fl" description="The front-left suspension's free extension travel left to its rebound limit over rebound_clearance: 1 at rest, zero where the limit is reached (nonlinear mode; 1 in the linear mode)"/>
+      <EventIndicator name="contact_rebound_fr" description="The front-right suspension's free extension travel left to its rebound limit over rebound_clearance: 1 at rest, zero where the limit is reached (nonlinear mode; 1 in the linear mode)"/>
+      <EventIndicator name="contact_rebound_rl" description="The rear-left suspension's free extension travel left to its rebound limit over rebound_clearance: 1 at rest, zero where the limit is reached (nonlinear mode; 1 in the linear mode)"/>
+      <EventIndicator name="contact_rebound_rr" description="The rear-right suspension's free extension travel left to its rebound limit over rebound_clearance: 1 at rest, zero where the limit is reached (nonlinear mode; 1 in the linear mode)"/>
     </EventIndicators></Tool>
   </VendorAnnotations>
 
@@ -858,6 +868,79 @@
   <ScalarVariable name="modelType" valueReference="166" causality="parameter" variability="fixed"
       description="linear: the paper's linearized model; nonlinear: large motion (gas laws of the air springs, lift-off of tyres and cargo, gravity explicit; needs integrator = adaptive or rk4)">
     <Enumeration declaredType="ModelType" start="1"/>
+  </ScalarVariable>
+  <!-- Large motion, second pass: chambers that exchange heat and end stops (nonlinear mode). -->
+  <ScalarVariable name="hA1" valueReference="167" causality="parameter" variability="fixed"
+      description="Heat conductance of the main chamber's wall to the air spring's surroundings at T0 (nonlinear mode; 0: an adiabatic chamber)">
+    <Real unit="W/K" min="0" max="10" start="1.5"/>
+  </ScalarVariable>
+  <ScalarVariable name="hA2" valueReference="168" causality="parameter" variability="fixed"
+      description="Heat conductance of the auxiliary chamber's wall (the steel tank) to its surroundings at T0 (nonlinear mode; 0: an adiabatic chamber)">
+    <Real unit="W/K" min="0" max="20" start="2.5"/>
+  </ScalarVariable>
+  <ScalarVariable name="bump_clearance_front" valueReference="169" causality="parameter" variability="fixed"
+      description="Free compression travel of each front suspension from the static ride height to its bump stop (nonlinear mode)">
+    <Real unit="m" min="0.001" max="0.5" start="0.08"/>
+  </ScalarVariable>
+  <ScalarVariable name="bump_clearance_rear" valueReference="170" causality="parameter" variability="fixed"
+      description="Free compression travel of each rear suspension from the static ride height to its bump stop (nonlinear mode)">
+    <Real unit="m" min="0.001" max="0.5" start="0.07"/>
+  </ScalarVariable>
+  <ScalarVariable name="rebound_clearance_front" valueReference="171" causality="parameter" variability="fixed"
+      description="Free extension travel of each front suspension from the static ride height to its rebound limit (nonlinear mode)">
+    <Real unit="m" min="0.001" max="0.5" start="0.08"/>
+  </ScalarVariable>
+  <ScalarVariable name="rebound_clearance_rear" valueReference="172" causality="parameter" variability="fixed"
+      description="Free extension travel of each rear suspension from the static ride height to its rebound limit (the shock absorber's end or a strap; nonlinear mode)">
+    <Real unit="m" min="0.001" max="0.5" start="0.07"/>
+  </ScalarVariable>
+  <ScalarVariable name="stop_force_fl" valueReference="173" causality="output" variability="continuous" initial="calculated"
+      description="Force of the front-left end stops, F_s*(exp(d/d_s) - 1) of the penetration d: positive at the bump stop (compression), negative at the rebound limit, 0 in the free travel (always 0 in the linear mode)">
+    <Real unit="N"/>
+  </ScalarVariable>
+  <ScalarVariable name="stop_force_fr" valueReference="174" causality="output" variability="continuous" initial="calculated"
+      description="Force of the front-right end stops, F_s*(exp(d/d_s) - 1) of the penetration d: positive at the bump stop (compression), negative at the rebound limit, 0 in the free travel (always 0 in the linear mode)">
+    <Real unit="N"/>
+  </ScalarVariable>
+  <ScalarVariable name="stop_force_rl" valueReference="175" causality="output" variability="continuous" initial="calculated"
+      description="Force of the rear-left end stops, F_s*(exp(d/d_s) - 1) of the penetration d: positive at the bump stop (compression), negative at the rebound limit, 0 in the free travel (always 0 in the linear mode)">
+    <Real unit="N"/>
+  </ScalarVariable>
+  <ScalarVariable name="stop_force_rr" valueReference="176" causality="output" variability="continuous" initial="calculated"
+      description="Force of the rear-right end stops, F_s*(exp(d/d_s) - 1) of the penetration d: positive at the bump stop (compression), negative at the rebound limit, 0 in the free travel (always 0 in the linear mode)">
+    <Real unit="N"/>
+  </ScalarVariable>
+  <ScalarVariable name="T1_rl" valueReference="177" causality="output" variability="continuous" initial="calculated"
+      description="Gas temperature of the main chamber of the rear-left air springs (nonlinear mode; T0 in the linear mode and with leaf springs)">
+    <Real unit="K" nominal="300"/>
+  </ScalarVariable>
+  <ScalarVariable name="T2_rl" valueReference="178" causality="output" variability="continuous" initial="calculated"
+      description="Gas temperature of the auxiliary chamber of the rear-left air springs (nonlinear mode; T0 in the linear mode and with leaf springs)">
+    <Real unit="K" nominal="300"/>
+  </ScalarVariable>
+  <ScalarVariable name="T1_rr" valueReference="179" causality="output" variability="continuous" initial="calculated"
+      description="Gas temperature of the main chamber of the rear-right air springs (nonlinear mode; T0 in the linear mode and with leaf springs)">
+    <Real unit="K" nominal="300"/>
+  </ScalarVariable>
+  <ScalarVariable name="T2_rr" valueReference="180" causality="output" variability="continuous" initial="calculated"
+      description="Gas temperature of the auxiliary chamber of the rear-right air springs (nonlinear mode; T0 in the linear mode and with leaf springs)">
+    <Real unit="K" nominal="300"/>
+  </ScalarVariable>
+  <ScalarVariable name="der(T1_rl)" valueReference="181" causality="local" variability="continuous" initial="calculated"
+      description="Rate of change of the main-chamber gas temperature of the rear-left air springs (zero in the linear mode and with leaf springs)">
+    <Real unit="K/s" derivative="T1_rl"/>
+  </ScalarVariable>
+  <ScalarVariable name="der(T2_rl)" valueReference="182" causality="local" variability="continuous" initial="calculated"
+      description="Rate of change of the auxiliary-chamber gas temperature of the rear-left air springs (zero in the linear mode and with leaf springs)">
+    <Real unit="K/s" derivative="T2_rl"/>
+  </ScalarVariable>
+  <ScalarVariable name="der(T1_rr)" valueReference="183" causality="local" variability="continuous" initial="calculated"
+      description="Rate of change of the main-chamber gas temperature of the rear-right air springs (zero in the linear mode and with leaf springs)">
+    <Real unit="K/s" derivative="T1_rr"/>
+  </ScalarVariable>
+  <ScalarVariable name="der(T2_rr)" valueReference="184" causality="local" variability="continuous" initial="calculated"
+      description="Rate of change of the auxiliary-chamber gas temperature of the rear-right air springs (zero in the linear mode and with leaf springs)">
+    <Real unit="K/s" derivative="T2_rr"/>
   </ScalarVariable>
   </ModelVariables>
 

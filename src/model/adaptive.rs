@@ -10,10 +10,10 @@
 //! third-order method. Below RF ≈ 2e4 (τ < 0.4 ms) the pneumatics become stiff and the step is
 //! bounded by stability (dt ≈ 3.3·τ): the cost grows like 1/RF and is capped by [`MAX_STEPS`].
 //!
-//! Contact changes (a tyre or a cushion corner losing or regaining contact) are kinks of the
-//! right-hand side. Inside a step they cost the pair its order, so an accepted step that
-//! changes the sign of an event function is cut back to the earliest root, located on the
-//! continuous extension, and re-taken from its start to land there.
+//! Contact changes (a tyre or a cushion corner losing or regaining contact, an end stop reached
+//! or left) are kinks of the right-hand side. Inside a step they cost the pair its order, so an
+//! accepted step that changes the sign of an event function is cut back to the earliest root,
+//! located on the continuous extension, and re-taken from its start to land there.
 
 use nalgebra::DVector;
 
@@ -21,7 +21,7 @@ use super::state_space::{StateSpace, OPEN};
 use super::{rk4, Params};
 
 /// At most this many event functions.
-pub const MAX_EVENTS: usize = 16;
+pub const MAX_EVENTS: usize = 24;
 
 /// The most steps one call may take before it is refused (a stiff setting, not a hang).
 pub const MAX_STEPS: usize = 1_000_000;

@@ -50,7 +50,7 @@ impl Ode for NonlinearDrive<'_> {
 
 impl Dynamics for NonlinearDrive<'_> {
     fn weighting(&self) -> usize {
-        self.model.states() - super::state_space::WEIGHTING_STATES
+        self.model.weighting()
     }
     fn seat_acceleration(&self, x: &DVector<f64>) -> f64 {
         self.model.seat_acceleration(x)

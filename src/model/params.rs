@@ -36,7 +36,7 @@ pub enum ModelType {
 /// domain in which the equations make sense. Generates the struct, `Default`, the field names
 /// (which the FMI glue matches with the interface at build time) and the domain checks.
 macro_rules! parameters {
-    ($($(#[doc = $doc:literal])* $field:ident = $default:expr, $domain:ident;)*) => {
+    ($($(#[doc = $doc:literal])* $field:ident = $default:expr, $domain:expr;)*) => {
         /// The physical parameters and the integration settings of one run (SI units).
         #[derive(Clone, Debug, PartialEq)]
         pub struct Params {
@@ -65,7 +65,10 @@ macro_rules! parameters {
             pub const NAMES: [&'static str; [$(stringify!($field)),*].len()] = [$(stringify!($field)),*];
             /// Their defaults, in the same order.
             pub const DEFAULTS: [f64; Self::NAMES.len()] = [$($default),*];
-            const DOMAINS: [Domain; Self::NAMES.len()] = [$(Domain::$domain),*];
+            const DOMAINS: [Domain; Self::NAMES.len()] = {
+                use Domain::*;
+                [$($domain),*]
+            };
 
             /// The Real parameters, in the order of [`Params::NAMES`].
             pub fn reals(&self) -> [f64; Self::NAMES.len()] {
@@ -186,6 +189,18 @@ parameters! {
     rk4_step = 0.0025, Positive;
     /// Relative tolerance of the adaptive integrator.
     rtol = 1e-6, Positive;
+    /// Heat conductance of the main chamber's wall (nonlinear mode; 0: adiabatic), W/K.
+    ha1 = 1.5, Within(0.0, 10.0);
+    /// Heat conductance of the auxiliary chamber's wall (nonlinear mode; 0: adiabatic), W/K.
+    ha2 = 2.5, Within(0.0, 20.0);
+    /// Free compression travel of the front corners to their bump stops (nonlinear mode), m.
+    bump_clearance_front = 0.08, Within(0.001, 0.5);
+    /// Free compression travel of the rear corners to their bump stops (nonlinear mode), m.
+    bump_clearance_rear = 0.07, Within(0.001, 0.5);
+    /// Free extension travel of the front corners to their rebound limits (nonlinear mode), m.
+    rebound_clearance_front = 0.08, Within(0.001, 0.5);
+    /// Free extension travel of the rear corners to their rebound limits (nonlinear mode), m.
+    rebound_clearance_rear = 0.07, Within(0.001, 0.5);
 }
 
 /// A parameter set the model cannot run with, naming the offending parameter.
@@ -211,6 +226,8 @@ enum Domain {
     NonNegative,
     /// Strictly between 0 and 1: a share that leaves each part something.
     Fraction,
+    /// Between two bounds, both included: a travel or a conductance the model was made for.
+    Within(f64, f64),
     Any,
 }
 
@@ -265,17 +282,20 @@ impl Params {
     pub fn validate(&self) -> Result<(), ParamError> {
         for ((name, value), domain) in Self::NAMES.into_iter().zip(self.reals()).zip(Self::DOMAINS) {
             let reason = if !value.is_finite() {
-                Some("is not finite")
+                Some("is not finite".to_string())
             } else {
                 match domain {
-                    Domain::Positive if value <= 0.0 => Some("must be positive"),
-                    Domain::NonNegative if value < 0.0 => Some("must not be negative"),
-                    Domain::Fraction if !(value > 0.0 && value < 1.0) => Some("must lie strictly between 0 and 1"),
+                    Domain::Positive if value <= 0.0 => Some("must be positive".into()),
+                    Domain::NonNegative if value < 0.0 => Some("must not be negative".into()),
+                    Domain::Fraction if !(value > 0.0 && value < 1.0) => {
+                        Some("must lie strictly between 0 and 1".into())
+                    }
+                    Domain::Within(lo, hi) if !(lo..=hi).contains(&value) => Some(format!("must lie in [{lo}, {hi}]")),
                     _ => None,
                 }
             };
             if let Some(reason) = reason {
-                return Err(ParamError { name, value, reason: reason.into() });
+                return Err(ParamError { name, value, reason });
             }
         }
         if self.p10_used() <= self.pa {
@@ -381,5 +401,32 @@ mod tests {
         let e = Params { nu: 0.0, alpha: 0.0, ..Params::default() }.validate().unwrap_err();
         assert_eq!(e.name, "nu");
         Params { nu: 0.0, alpha: 0.0, rear_suspension: Suspension::Leaf, ..Params::default() }.validate().unwrap();
+    }
+
+    /// The heat conductances and the end stops' clearances: hostile values are refused naming
+    /// them, whatever the mode (a value the nonlinear mode cannot use is no parameter of it).
+    #[test]
+    fn hostile_conductances_and_clearances_are_refused_naming_them() {
+        let set = |name: &str, value: f64| {
+            let mut p = Params::default();
+            let i = Params::NAMES.iter().position(|n| *n == name).unwrap();
+            *p.reals_mut()[i] = value;
+            p.validate()
+        };
+        for name in ["ha1", "ha2"] {
+            set(name, 0.0).unwrap();
+            for value in [f64::NAN, -1.0, 1e9] {
+                assert_eq!(set(name, value).unwrap_err().name, name, "{value}");
+            }
+        }
+        for name in ["bump_clearance_front", "bump_clearance_rear", "rebound_clearance_front", "rebound_clearance_rear"]
+        {
+            set(name, 0.5).unwrap();
+            for value in [f64::NAN, f64::INFINITY, 0.0, -0.07, 1e9] {
+                let e = set(name, value).unwrap_err();
+                assert_eq!(e.name, name, "{value}");
+                assert!(e.reason == "is not finite" || e.reason == "must lie in [0.001, 0.5]", "{}", e.reason);
+            }
+        }
     }
 }

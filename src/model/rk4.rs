@@ -190,7 +190,7 @@ pub fn advance(
         let t = step as f64 * dt;
         let seat_before = ss.seat_acceleration(x);
         let mut weighted = [0.0; WEIGHTING_STATES];
-        weighted.copy_from_slice(&x.as_slice()[w..]);
+        weighted.copy_from_slice(&x.as_slice()[w..w + WEIGHTING_STATES]);
         for (i, &(weight, at)) in stages.iter().enumerate() {
             s.probe.copy_from(x);
             if i > 0 {
@@ -203,7 +203,7 @@ pub fn advance(
             x.axpy(weight * dt / 6.0, k, 1.0);
         }
         weighting.advance(&mut weighted, seat_before, ss.seat_acceleration(x), dt);
-        x.as_mut_slice()[w..].copy_from_slice(&weighted);
+        x.as_mut_slice()[w..w + WEIGHTING_STATES].copy_from_slice(&weighted);
     }
 }
 

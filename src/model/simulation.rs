@@ -382,6 +382,21 @@ impl Simulation {
         self.ss.pressure_deviations(&self.x).map(|(p1, p2)| (self.params.p10_used() + p1, self.params.p10_used() + p2))
     }
 
+    /// Gas temperatures (T1, T2) of the rear-left and rear-right chambers; T0 without them.
+    pub fn temperatures(&self) -> [(f64, f64); 2] {
+        self.nonlinear.as_ref().and_then(|m| m.temperatures(&self.x)).unwrap_or([(self.params.t0, self.params.t0); 2])
+    }
+
+    /// The end stops' forces (q1–q4 order), and their rates for the road at q moving at
+    /// q_rate; zero in the linear mode, which has none.
+    pub fn stop_forces(&self) -> Inputs {
+        self.nonlinear.as_ref().map_or(Inputs::zeros(), |model| model.stop_forces(&self.x))
+    }
+
+    pub fn stop_force_rates(&self, q: &Inputs, q_rate: &Inputs) -> Inputs {
+        self.nonlinear.as_ref().map_or(Inputs::zeros(), |m| m.stop_force_rates(&self.x, &self.state_rate(q, q_rate)))
+    }
+
     /// Suspension compressions (q1–q4 order).
     pub fn compressions(&self) -> Inputs {
         self.ss.compressions(&self.x)

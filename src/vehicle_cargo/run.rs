@@ -3,7 +3,7 @@
 //! start from, so that initial values are read the same way.
 
 use super::parameters::{describe, real_parameter, real_value};
-use super::states::{Point, SLOTS};
+use super::states::{Point, Slot, SLOTS};
 use super::variables::{vr, STATES, VARIABLES};
 use super::Configuration;
 use super::{calculated, enumeration, input_index, linear_response, road_velocity_index, set_slope, valve_index};
@@ -13,6 +13,11 @@ use crate::fmi::{Causality, ModelResult, Reader, Running, Values, Writer};
 use crate::model::nonlinear::EVENTS;
 use crate::model::state_space::is_zero;
 use crate::model::{dof, sensors, Inputs, Simulation, Valves};
+
+/// The nonlinear mode's chamber temperatures (T1, T2 per rear side: also continuous states)
+/// and the end stops' forces (q1–q4 order).
+pub(super) const TEMPERATURES: [u32; 4] = [vr::T1_RL, vr::T2_RL, vr::T1_RR, vr::T2_RR];
+const STOP_FORCES: [u32; 4] = [vr::STOP_FORCE_FL, vr::STOP_FORCE_FR, vr::STOP_FORCE_RL, vr::STOP_FORCE_RR];
 
 /// Which values are computed together, when one of them is first read at a point: the
 /// accelerations (what a step is usually read for), the other outputs, the locals.
@@ -153,6 +158,7 @@ impl Run {
             (BODY_CORNER_VELOCITIES, sim.body_corner_velocities()),
             (SPRING_FORCES, sim.spring_forces()),
             (WHEEL_LOADS, sim.wheel_loads(&self.inputs, &(self.road_velocities + self.slopes))),
+            (STOP_FORCES, sim.stop_forces()),
         ];
         for (vrs, quantity) in corners {
             for (vr, value) in vrs.into_iter().zip(quantity.iter()) {
@@ -162,6 +168,10 @@ impl Run {
         for ((v1, v2), (p1, p2)) in PRESSURES.into_iter().zip(sim.pressures()) {
             values[v1 as usize] = p1;
             values[v2 as usize] = p2;
+        }
+        let [(t1_rl, t2_rl), (t1_rr, t2_rr)] = sim.temperatures();
+        for (vr, t) in TEMPERATURES.into_iter().zip([t1_rl, t2_rl, t1_rr, t2_rr]) {
+            values[vr as usize] = t;
         }
         for (vr, margin) in MARGINS.into_iter().zip(sim.cushion_margins()) {
             values[vr as usize] = margin;
@@ -264,6 +274,11 @@ impl Run {
             })
             .or_else(|| corner(SPRING_FORCES, self.sim.spring_force_rates(&self.inputs, &rate)))
             .or_else(|| corner(WHEEL_LOADS, self.sim.wheel_load_rates(&self.inputs, &rate, &self.slopes)))
+            .or_else(|| corner(STOP_FORCES, self.sim.stop_force_rates(&self.inputs, &rate)))
+            .or_else(|| {
+                let t = TEMPERATURES.iter().position(|&v| v == vr);
+                t.map(|t| Slot::Temperature(t).rate(&self.sim, &xdot))
+            })
             .or_else(|| {
                 let pressures = ss.pressure_deviations(&xdot);
                 let flat = [pressures[0].0, pressures[0].1, pressures[1].0, pressures[1].1];

@@ -1,15 +1,17 @@
 //! The continuous states a host integrates (Model Exchange): which of the simulation's states
-//! each of the modelDescription's `<Derivatives>` is, in the interface's units. There are 40
-//! whatever the rear suspension: with leaf springs the four pressures stay at P10 with rate 0.
-//! Both modes share the layout (positions from the reference configuration, pressures as
-//! deviations from P10 in MPa, the Wk states), so one map serves both; the nonlinear mode adds
-//! its contacts as event indicators.
+//! each of the modelDescription's `<Derivatives>` is, in the interface's units. There are 44
+//! whatever the mode and the rear suspension: with leaf springs the four pressures stay at P10
+//! with rate 0, and where the model has no chamber temperatures (the linear mode, leaf springs)
+//! the four temperatures stay at T0 with rate 0. Both modes share the layout (positions from the
+//! reference configuration, pressures as deviations from P10 in MPa, the Wk states, then the
+//! nonlinear mode's temperatures as deviations from T0 in K), so one map serves both; the
+//! nonlinear mode adds its contacts as event indicators.
 
-use super::run::Run;
+use super::run::{Run, TEMPERATURES};
 use super::variables::{vr, EVENT_INDICATORS, STATES};
 use super::{VehicleCargo, DOF_LOCALS, PRESSURES};
 use crate::fmi::{ContinuousState, ContinuousStates, ModelResult};
-use crate::model::nonlinear::EVENTS;
+use crate::model::nonlinear::{temperature_state, EVENTS};
 use crate::model::state_space::{pressure_state, PRESSURE_UNIT};
 use crate::model::{dof, Inputs, Simulation};
 use nalgebra::DVector;
@@ -37,6 +39,8 @@ pub(super) enum Slot {
     Pressure(usize),
     /// The Wk weighting's k-th state: the same numbers.
     Weighting(usize),
+    /// T1_rl, T2_rl, T1_rr, T2_rr: absolute in K here, deviations from T0 there.
+    Temperature(usize),
 }
 
 const fn slot(vr: u32) -> Slot {
@@ -67,6 +71,13 @@ const fn slot(vr: u32) -> Slot {
         }
         k += 1;
     }
+    let mut t = 0;
+    while t < TEMPERATURES.len() {
+        if TEMPERATURES[t] == vr {
+            return Slot::Temperature(t);
+        }
+        t += 1;
+    }
     panic!("a continuous state of the modelDescription that the simulation does not have")
 }
 
@@ -89,6 +100,17 @@ impl Slot {
             Slot::Dof(i) => Some(i),
             Slot::Pressure(p) => ss.air.map(|_| pressure_state(0) + p),
             Slot::Weighting(k) => Some(ss.weighting() + k),
+            Slot::Temperature(t) => sim.nonlinear_model().and(ss.air).map(|_| temperature_state(0) + t),
+        }
+    }
+
+    /// What the state reads where the simulation does not have it, and the offset of the
+    /// simulation's deviation from the interface's absolute value.
+    fn reference(self, sim: &Simulation) -> f64 {
+        match self {
+            Slot::Pressure(_) => sim.params().p10_used(),
+            Slot::Temperature(_) => sim.params().t0,
+            _ => 0.0,
         }
     }
 
@@ -96,6 +118,7 @@ impl Slot {
     pub(super) fn value(self, sim: &Simulation, x: &DVector<f64>) -> f64 {
         match (self, self.index(sim)) {
             (Slot::Pressure(_), i) => sim.params().p10_used() + i.map_or(0.0, |i| x[i] * PRESSURE_UNIT),
+            (Slot::Temperature(_), i) => sim.params().t0 + i.map_or(0.0, |i| x[i]),
             (_, i) => x[i.expect("every other state exists")],
         }
     }
@@ -108,9 +131,10 @@ impl Slot {
 
     /// The simulation's value for the interface's `value`; a deviation when `absolute` is off.
     fn to_simulation(self, sim: &Simulation, value: f64, absolute: bool) -> f64 {
+        let offset = if absolute { self.reference(sim) } else { 0.0 };
         match self {
-            Slot::Pressure(_) => (value - if absolute { sim.params().p10_used() } else { 0.0 }) / PRESSURE_UNIT,
-            _ => value,
+            Slot::Pressure(_) => (value - offset) / PRESSURE_UNIT,
+            _ => value - offset,
         }
     }
 }
@@ -165,8 +189,8 @@ impl ContinuousStates for Run {
         Ok(())
     }
 
-    /// With leaf springs the pressures are no states of the simulation: their values are
-    /// ignored (they read back as P10).
+    /// With leaf springs the pressures are no states of the simulation, nor are the
+    /// temperatures in the linear mode: their values are ignored (they read back as P10, T0).
     fn set_continuous_states(&mut self, values: &[f64]) -> ModelResult<()> {
         let sim = self.simulation();
         let mut x = sim.state().clone();

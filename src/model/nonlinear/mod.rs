@@ -1,8 +1,10 @@
-//! Large motion (docs/model.md): the air springs' gas laws, tyres and cushions that push only,
-//! gravity explicit. The state has the linear model's layout (Z and Ż from the reference
-//! configuration, the pressures as deviations from P10 in MPa, the Wk weighting), so every
-//! output that is a linear map of the state (compressions, margins, pressures, the weighted
-//! seat acceleration) reads it as it reads the linear model's.
+//! Large motion (docs/model.md): the air springs' gas laws with chambers that exchange heat,
+//! tyres and cushions that push only, end stops at every corner, gravity explicit. The state
+//! has the linear model's layout (Z and Ż from the reference configuration, the pressures as
+//! deviations from P10 in MPa, the Wk weighting) and after it, with air springs, the chambers'
+//! temperatures as deviations from T0 in K, so every output that is a linear map of the state
+//! (compressions, margins, pressures, the weighted seat acceleration) reads it as it reads the
+//! linear model's.
 //!
 //! The reference (Z = 0) is the static equilibrium of the linear model's statics made
 //! determinate: each rear side carries half the rear static load (what P10_static is matched
@@ -14,6 +16,7 @@
 mod cushion;
 pub mod footprint;
 pub mod pneumatics;
+pub mod stops;
 
 use super::dof::{self, N};
 use super::elements::{self, Matrix14, Vector14};
@@ -23,13 +26,24 @@ use super::state_space::{pressure_state, Inputs, Valves, PRESSURE_UNIT, WEIGHTIN
 use super::weighting::Wk;
 use cushion::Cushion;
 use nalgebra::{DMatrix, DVector, SMatrix, SVector};
-use pneumatics::Pneumatics;
+use pneumatics::{Gas, Pneumatics};
+use stops::EndStop;
 
 /// Suspensions (q1–q4 order) carried by air springs when the rear is pneumatic.
 const AIR_CORNERS: [usize; 2] = [2, 3];
 
-/// Event functions: four tyres, then the four corners of each cushion.
-pub const EVENTS: usize = 12;
+/// The corners' names in the interface, q1–q4 order.
+const CORNERS: [&str; 4] = ["fl", "fr", "rl", "rr"];
+
+/// Event functions: four tyres, the four corners of each cushion, then the bump stops and the
+/// rebound limits of the four corners (q1–q4 order).
+pub const EVENTS: usize = 20;
+
+/// Index of the temperature state of chamber 1 of air corner j (0 = rear-left, 1 = rear-right),
+/// after the weighting; chamber 2's follows it.
+pub fn temperature_state(j: usize) -> usize {
+    pressure_state(0) + 4 + WEIGHTING_STATES + 2 * j
+}
 
 fn unit(i: usize) -> Vector14 {
     Vector14::from_fn(|r, _| if r == i { 1.0 } else { 0.0 })
@@ -59,6 +73,7 @@ pub struct Nonlinear {
     leaf: [(f64, f64); 4],
     tyres: [Tyre; 4],
     cushions: [Cushion; 2],
+    stops: [EndStop; 4],
     air: Option<Pneumatics>,
     /// Static force of the springs of one rear side (both), N.
     rear_side_load: f64,
@@ -123,8 +138,10 @@ impl Nonlinear {
             unit(dof::CARGO1_ROLL) - unit(dof::CARGO2_ROLL),
         ];
         let wk = Wk::wk();
+        let front_stop = EndStop { bump: p.bump_clearance_front, rebound: p.rebound_clearance_front };
+        let rear_stop = EndStop { bump: p.bump_clearance_rear, rebound: p.rebound_clearance_rear };
         Ok(Nonlinear {
-            states: 2 * N + if air.is_some() { 4 } else { 0 } + WEIGHTING_STATES,
+            states: 2 * N + if air.is_some() { 8 } else { 0 } + WEIGHTING_STATES,
             minv: m.map(|x| 1.0 / x),
             weight,
             k_lin,
@@ -134,6 +151,7 @@ impl Nonlinear {
             leaf,
             tyres,
             cushions: [cushion(0, lower), cushion(1, upper)],
+            stops: [front_stop, front_stop, rear_stop, rear_stop],
             air,
             rear_side_load,
             wk_a: wk.a,
@@ -145,18 +163,35 @@ impl Nonlinear {
         self.states
     }
 
-    fn weighting(&self) -> usize {
-        self.states - WEIGHTING_STATES
+    /// The index of the first Wk state (the temperatures follow them).
+    pub fn weighting(&self) -> usize {
+        2 * N + if self.air.is_some() { 4 } else { 0 }
     }
 
     fn split(x: &DVector<f64>) -> (Vector14, Vector14) {
         (x.fixed_rows::<N>(0).into_owned(), x.fixed_rows::<N>(N).into_owned())
     }
 
-    /// Absolute pressures (p1, p2) of side j.
-    fn pressures(&self, air: &Pneumatics, x: &DVector<f64>, j: usize) -> (f64, f64) {
-        let s = pressure_state(j);
-        (air.p10 + x[s] * PRESSURE_UNIT, air.p10 + x[s + 1] * PRESSURE_UNIT)
+    /// Absolute pressures and temperatures (p1, p2, T1, T2) of side j.
+    fn gas(&self, air: &Pneumatics, x: &DVector<f64>, j: usize) -> Gas {
+        let (s, t) = (pressure_state(j), temperature_state(j));
+        [air.p10 + x[s] * PRESSURE_UNIT, air.p10 + x[s + 1] * PRESSURE_UNIT, air.t0 + x[t], air.t0 + x[t + 1]]
+    }
+
+    /// The chambers' temperatures (T1, T2) of each rear side, K; None with leaf springs.
+    pub fn temperatures(&self, x: &DVector<f64>) -> Option<[(f64, f64); 2]> {
+        let air = self.air.as_ref()?;
+        Some(std::array::from_fn(|j| {
+            let gas = self.gas(air, x, j);
+            (gas[2], gas[3])
+        }))
+    }
+
+    /// The gas masses (m1, m2) of each rear side, kg; None with leaf springs.
+    pub fn gas_masses(&self, x: &DVector<f64>) -> Option<[[f64; 2]; 2]> {
+        let air = self.air.as_ref()?;
+        let z = x.fixed_rows::<N>(0);
+        Some(std::array::from_fn(|j| air.masses(self.geometry[AIR_CORNERS[j]].dot(&z), &self.gas(air, x, j))))
     }
 
     /// The total load of each tyre (≥ 0: it pushes only) for road q moving at q_rate.
@@ -185,10 +220,16 @@ impl Nonlinear {
         for c in &self.cushions {
             c.apply(&z, &v, &mut f);
         }
+        for (g, stop) in self.geometry.iter().zip(&self.stops) {
+            let force = stop.force(g.dot(&z));
+            if force != 0.0 {
+                f.axpy(-force, g, 1.0);
+            }
+        }
         if let Some(air) = &self.air {
             for (j, &i) in AIR_CORNERS.iter().enumerate() {
                 let g = &self.geometry[i];
-                f.axpy(-air.force(g.dot(&z), self.pressures(air, x, j).0), g, 1.0);
+                f.axpy(-air.force(g.dot(&z), self.gas(air, x, j)[0]), g, 1.0);
             }
         }
         f
@@ -215,10 +256,11 @@ impl Nonlinear {
             let (z, v) = Self::split(x);
             for (j, &i) in AIR_CORNERS.iter().enumerate() {
                 let g = &self.geometry[i];
-                let (p1, p2) = self.pressures(air, x, j);
-                let (r1, r2) = air.rates(g.dot(&z), g.dot(&v), p1, p2, valves[j]);
+                let [r1, r2, rt1, rt2] = air.rates(g.dot(&z), g.dot(&v), &self.gas(air, x, j), valves[j]);
                 out[pressure_state(j)] = r1 / PRESSURE_UNIT;
                 out[pressure_state(j) + 1] = r2 / PRESSURE_UNIT;
+                out[temperature_state(j)] = rt1;
+                out[temperature_state(j) + 1] = rt2;
             }
         }
         let w = self.weighting();
@@ -244,7 +286,7 @@ impl Nonlinear {
         Inputs::from_fn(|i, _| {
             let h = self.geometry[i].dot(&z);
             match (&self.air, AIR_CORNERS.iter().position(|&c| c == i)) {
-                (Some(air), Some(j)) => air.force(h, self.pressures(air, x, j).0) - self.rear_side_load,
+                (Some(air), Some(j)) => air.force(h, self.gas(air, x, j)[0]) - self.rear_side_load,
                 _ => self.leaf[i].0 * h,
             }
         })
@@ -257,7 +299,7 @@ impl Nonlinear {
             let (h, h_rate) = (self.geometry[i].dot(&z), self.geometry[i].dot(&zdot));
             match (&self.air, AIR_CORNERS.iter().position(|&c| c == i)) {
                 (Some(air), Some(j)) => {
-                    let (dh, dp) = air.force_gradient(h, self.pressures(air, x, j).0);
+                    let (dh, dp) = air.force_gradient(h, self.gas(air, x, j)[0]);
                     dh * h_rate + dp * xdot[pressure_state(j)] * PRESSURE_UNIT
                 }
                 _ => self.leaf[i].0 * h_rate,
@@ -265,9 +307,23 @@ impl Nonlinear {
         })
     }
 
+    /// The end stops' forces (q1–q4 order), positive at the bump stop, negative at the rebound
+    /// limit, zero in the free travel.
+    pub fn stop_forces(&self, x: &DVector<f64>) -> Inputs {
+        let z = x.fixed_rows::<N>(0);
+        Inputs::from_fn(|i, _| self.stops[i].force(self.geometry[i].dot(&z)))
+    }
+
+    /// Their time derivatives for the state moving at ẋ.
+    pub fn stop_force_rates(&self, x: &DVector<f64>, xdot: &DVector<f64>) -> Inputs {
+        let (z, zdot) = (x.fixed_rows::<N>(0), xdot.fixed_rows::<N>(0));
+        Inputs::from_fn(|i, _| self.stops[i].stiffness(self.geometry[i].dot(&z)) * self.geometry[i].dot(&zdot))
+    }
+
     /// The event functions, each of order 1 near its change: the tyres' total loads over their
     /// static loads, the cushions' total compressions at the footprint corners over their static
-    /// compressions.
+    /// compressions, the free travel left to each bump stop, then to each rebound limit, over
+    /// its clearance.
     pub fn events(&self, x: &DVector<f64>, q: &Inputs, q_rate: &Inputs, out: &mut [f64]) {
         for (w, value) in out[..4].iter_mut().enumerate() {
             *value = self.tyre_load_unclipped(x, q, q_rate, w) / self.tyres[w].load;
@@ -278,15 +334,22 @@ impl Nonlinear {
                 out[4 + 4 * k + e] = corner / c.compression;
             }
         }
+        for (i, (g, stop)) in self.geometry.iter().zip(&self.stops).enumerate() {
+            [out[12 + i], out[16 + i]] = stop.events(g.dot(&z));
+        }
     }
 
-    /// Refuses a state outside the gas laws' validity.
+    /// Refuses a state outside the gas laws' validity or with an end stop crushed past its law,
+    /// naming the corner and why.
     pub fn check(&self, x: &DVector<f64>) -> Result<(), String> {
+        let z = x.fixed_rows::<N>(0);
+        for (i, (g, stop)) in self.geometry.iter().zip(&self.stops).enumerate() {
+            stop.check(g.dot(&z)).map_err(|e| format!("{} (corner {})", e, CORNERS[i]))?;
+        }
         if let Some(air) = &self.air {
-            let z = x.fixed_rows::<N>(0);
             for (j, &i) in AIR_CORNERS.iter().enumerate() {
-                let (p1, p2) = self.pressures(air, x, j);
-                air.check(self.geometry[i].dot(&z), p1, p2)?;
+                let reason = air.check(self.geometry[i].dot(&z), &self.gas(air, x, j));
+                reason.map_err(|e| format!("{} (corner {})", e, CORNERS[i]))?;
             }
         }
         Ok(())
@@ -310,27 +373,37 @@ impl Nonlinear {
             jz += cz;
             jv += cv;
         }
+        for (g, stop) in self.geometry.iter().zip(&self.stops) {
+            let k = stop.stiffness(g.dot(&z));
+            if k != 0.0 {
+                jz -= k * g * g.transpose();
+            }
+        }
         let mut j = DMatrix::zeros(n, n);
         j.view_mut((0, N), (N, N)).fill_with_identity();
         if let Some(air) = &self.air {
             for (side, &i) in AIR_CORNERS.iter().enumerate() {
                 let g = &self.geometry[i];
                 let (h, h_rate) = (g.dot(&z), g.dot(&v));
-                let (p1, p2) = self.pressures(air, x, side);
-                let (dh, dp) = air.force_gradient(h, p1);
+                let gas = self.gas(air, x, side);
+                let (dh, dp) = air.force_gradient(h, gas[0]);
                 jz -= dh * g * g.transpose();
-                let s = pressure_state(side);
+                let (s, t) = (pressure_state(side), temperature_state(side));
                 for r in 0..N {
                     j[(N + r, s)] = -g[r] * dp * PRESSURE_UNIT * self.minv[r];
                 }
-                let rates = air.rate_gradient(h, h_rate, p1, p2, valves[side]);
+                // Rows and columns p1, p2 (in MPa), T1, T2 (in K).
+                let (rows, units) = ([s, s + 1, t, t + 1], [PRESSURE_UNIT, PRESSURE_UNIT, 1.0, 1.0]);
+                let rates = air.rate_gradient(h, h_rate, &gas, valves[side]);
                 for (row, gradient) in rates.iter().enumerate() {
+                    let unit = units[row];
                     for c in 0..N {
-                        j[(s + row, c)] = gradient[0] * g[c] / PRESSURE_UNIT;
-                        j[(s + row, N + c)] = gradient[1] * g[c] / PRESSURE_UNIT;
+                        j[(rows[row], c)] = gradient[0] * g[c] / unit;
+                        j[(rows[row], N + c)] = gradient[1] * g[c] / unit;
                     }
-                    j[(s + row, s)] = gradient[2];
-                    j[(s + row, s + 1)] = gradient[3];
+                    for (col, d) in gradient[2..].iter().enumerate() {
+                        j[(rows[row], rows[col])] = d * units[col] / unit;
+                    }
                 }
             }
         }

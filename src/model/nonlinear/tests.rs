@@ -1,5 +1,6 @@
 //! Checks that catch a wrong sign or a lost term: the reference is an equilibrium, the
-//! linearization is the linear model, free flight is −g, the gas law holds, energy is kept.
+//! linearization is the linear model, free flight is −g, the gas law holds, the chambers keep
+//! their gas and energy and relax as the closed form says, energy is kept, the stops bound.
 
 use super::*;
 use crate::model::adaptive::{self, Ode, Work};
@@ -13,6 +14,11 @@ fn nonlinear(p: Params) -> Params {
 fn matched() -> Params {
     let p = Params::default();
     Params { p10: p.p10_static(), ..p }
+}
+
+/// Adiabatic chambers: what the linear model linearizes.
+fn adiabatic(p: Params) -> Params {
+    Params { ha1: 0.0, ha2: 0.0, ..p }
 }
 
 fn rate(model: &Nonlinear, x: &DVector<f64>) -> DVector<f64> {
@@ -52,23 +58,30 @@ fn a_higher_p10_raises_the_rear_until_the_gas_carries_the_load() {
     }
 }
 
-/// The Jacobian at the reference (at rest, chambers at P10, every contact closed) is the linear
-/// model's A, for any P10 and orifice setting.
+/// The Jacobian at the reference (at rest, chambers at P10 and T0, every contact closed, no
+/// stop reached) is the linear model's A on the linear model's states, for any P10 and orifice
+/// setting. With adiabatic chambers nothing of the temperatures enters the truck's rates: the
+/// linear model is exactly their linearization; the walls' conductances add the heat exchange.
 #[test]
 fn the_linearization_is_the_linear_model() {
     for (p, valves) in [
         (Params::default(), [1.0, 1.0]),
-        (Params { p10: 0.75e6, rf: 2e6, ..Params::default() }, [0.3, 0.0]),
+        (adiabatic(Params::default()), [1.0, 1.0]),
+        (adiabatic(Params { p10: 0.75e6, rf: 2e6, ..Params::default() }), [0.3, 0.0]),
         (Params { rear_suspension: Suspension::Leaf, ctfl: 500.0, ..Params::default() }, [1.0, 1.0]),
     ] {
         let model = Nonlinear::new(&p).unwrap();
         let x = DVector::zeros(model.states());
         let j = model.jacobian(&x, &Inputs::zeros(), &Inputs::zeros(), valves);
         let a = StateSpace::new(&p, valves).a;
-        for r in 0..a.nrows() {
+        let n = a.nrows();
+        for r in 0..n {
             let scale = a.row(r).amax().max(1e-300);
-            let diff = (j.row(r) - a.row(r)).amax();
+            let diff = (j.view((r, 0), (1, n)) - a.row(r)).amax();
             assert!(diff <= 1e-13 * scale, "row {r}: {diff} of {scale}");
+            if p.ha1 == 0.0 && p.ha2 == 0.0 {
+                assert!(j.view((r, n), (1, j.ncols() - n)).amax() == 0.0, "row {r}: a temperature enters");
+            }
         }
     }
 }
@@ -84,8 +97,14 @@ fn the_jacobian_is_the_derivative_of_the_rates() {
     x[N + dof::WHEEL_RL] = 0.4;
     x[N + dof::BODY_Z] = -0.1;
     x[pressure_state(1) + 1] = 0.02;
+    x[pressure_state(0) + 1] = -0.01; // both orifices flowing (the upwind side is a kink)
+    x[temperature_state(0)] = 4.0; // warm main chambers, a cool tank on the right
+    x[temperature_state(1)] = 3.0;
+    x[temperature_state(1) + 1] = -2.0;
     x[dof::CARGO2_PITCH] = 0.004; // the upper layer's front edge lifts off
     x[N + dof::CARGO2_Z] = 0.05;
+    x[dof::WHEEL_FL] = 0.11; // into the front-left bump stop, the wheel off the road
+    x[N + dof::WHEEL_FR] = 0.3;
     let q = Inputs::zeros();
     let j = model.jacobian(&x, &q, &q, [1.0, 0.5]);
     for c in 0..model.states() {
@@ -119,53 +138,120 @@ fn a_layer_in_free_flight_falls_at_g() {
     assert_eq!(loads[0], 0.0);
 }
 
-/// One rear side with a prescribed stroke and the work done on its gas as a third state.
+/// One rear side with a prescribed stroke; beside the gas (p1, p2, T1, T2) the work done on it,
+/// ∫p1·ν·dh, and the heat it took from the walls, ∫Σ hA·(T0 − T) dt.
 struct Side {
     air: Pneumatics,
     valve: f64,
+    stroke: fn(f64) -> (f64, f64),
+}
+
+/// Strokes of ±5 cm at 1.3 and 0.17 Hz.
+fn strokes(t: f64) -> (f64, f64) {
+    let (w1, w2) = (2.0 * std::f64::consts::PI * 1.3, 2.0 * std::f64::consts::PI * 0.17);
+    (0.03 * (w1 * t).sin() + 0.02 * (w2 * t).sin(), 0.03 * w1 * (w1 * t).cos() + 0.02 * w2 * (w2 * t).cos())
 }
 
 impl Side {
-    fn stroke(t: f64) -> (f64, f64) {
-        let (w1, w2) = (2.0 * std::f64::consts::PI * 1.3, 2.0 * std::f64::consts::PI * 0.17);
-        (0.03 * (w1 * t).sin() + 0.02 * (w2 * t).sin(), 0.03 * w1 * (w1 * t).cos() + 0.02 * w2 * (w2 * t).cos())
+    fn new(p: &Params, stroke: fn(f64) -> (f64, f64)) -> Self {
+        Side { air: Pneumatics::new(p), valve: 1.0, stroke }
+    }
+
+    fn start(&self) -> DVector<f64> {
+        DVector::from_vec(vec![self.air.p10, self.air.p10, self.air.t0, self.air.t0, 0.0, 0.0])
+    }
+
+    /// The gas's energy Σ p·V/(γ − 1) less the work and the heat it received: constant.
+    fn energy_balance(&self, x: &DVector<f64>, t: f64) -> f64 {
+        let v1 = self.air.volume((self.stroke)(t).0);
+        (x[0] * v1 + x[1] * self.air.v20) / (self.air.gamma - 1.0) - x[4] - x[5]
+    }
+
+    fn mass(&self, x: &DVector<f64>, t: f64) -> f64 {
+        self.air.masses((self.stroke)(t).0, &[x[0], x[1], x[2], x[3]]).iter().sum()
     }
 }
 
 impl Ode for Side {
     fn rate(&self, t: f64, x: &DVector<f64>, out: &mut DVector<f64>) {
-        let (h, h_rate) = Self::stroke(t);
-        let (r1, r2) = self.air.rates(h, h_rate, x[0], x[1], self.valve);
-        out[0] = r1;
-        out[1] = r2;
-        out[2] = x[0] * self.air.nu * h_rate;
+        let (h, h_rate) = (self.stroke)(t);
+        let rates = self.air.rates(h, h_rate, &[x[0], x[1], x[2], x[3]], self.valve);
+        out.rows_mut(0, 4).copy_from_slice(&rates);
+        out[4] = x[0] * self.air.nu * h_rate;
+        out[5] = self.air.ha[0] * (self.air.t0 - x[2]) + self.air.ha[1] * (self.air.t0 - x[3]);
     }
     fn scale(&self, _: usize) -> f64 {
         1.0
     }
 }
 
-/// Per side, p1·V1 + p2·V20 − (γ − 1)·∫p1·ν·dh = P10·(V10 + V20) (pneumatics.rs) over an hour
-/// of strokes of ±5 cm, the orifice opening and closing every 10 s.
+/// Per side the gas mass m1 + m2 and the first law, Σ p·V/(γ − 1) − ∫p1·ν·dh − ∫Σ hA·(T0 − T) dt,
+/// stay what they were over an hour of strokes of ±5 cm, the orifice opening and closing every
+/// 10 s: with adiabatic chambers (the orifice's throttling heats the gas) and with the walls'.
 #[test]
-fn each_side_keeps_its_gas_for_an_hour() {
-    let p = Params::default();
-    let mut side = Side { air: Pneumatics::new(&p), valve: 1.0 };
-    let air = side.air;
-    let invariant =
-        |x: &DVector<f64>, t: f64| x[0] * air.volume(Side::stroke(t).0) + x[1] * p.v20 - (p.gamma - 1.0) * x[2];
-    let mut x = DVector::from_vec(vec![p.p10, p.p10, 0.0]);
-    let reference = p.p10 * (p.v10 + p.v20);
-    let mut w = Work::new(3);
-    let mut worst: f64 = 0.0;
-    for k in 0..360 {
-        side.valve = [1.0, 0.0, 0.4][k % 3];
-        adaptive::advance(&side, &mut x, k as f64 * 10.0, 10.0, 1e-10, &mut w).unwrap();
-        worst = worst.max((invariant(&x, (k + 1) as f64 * 10.0) / reference - 1.0).abs());
+fn each_side_keeps_its_gas_and_its_energy_for_an_hour() {
+    for p in [adiabatic(Params::default()), Params::default()] {
+        let mut side = Side::new(&p, strokes);
+        let mut x = side.start();
+        let (mass0, energy0) = (side.mass(&x, 0.0), side.energy_balance(&x, 0.0));
+        let mut w = Work::new(6);
+        let (mut worst_mass, mut worst_energy): (f64, f64) = (0.0, 0.0);
+        for k in 0..360 {
+            side.valve = [1.0, 0.0, 0.4][k % 3];
+            let t = (k + 1) as f64 * 10.0;
+            adaptive::advance(&side, &mut x, t - 10.0, 10.0, 1e-10, &mut w).unwrap();
+            worst_mass = worst_mass.max((side.mass(&x, t) / mass0 - 1.0).abs());
+            worst_energy = worst_energy.max((side.energy_balance(&x, t) / energy0 - 1.0).abs());
+        }
+        // The integration's own error, accumulated over 4700 cycles at rtol = 1e-10 (a lost
+        // term, such as the work, the upwind enthalpy or a factor γ, is of order 1e-2).
+        assert!(worst_mass < 1e-6 && worst_energy < 1e-6, "hA = {:?}: {worst_mass:e}, {worst_energy:e}", side.air.ha);
     }
-    // The integration's own error, accumulated over 4700 cycles at rtol = 1e-10 (a lost term,
-    // such as the work or a factor γ, is of order 1e-2).
-    assert!(worst < 1e-6, "{worst:e}");
+}
+
+/// A fast compression of 4 cm in 10 ms, then held: isochoric, the closed main chamber's gas
+/// relaxes to the walls' temperature as p(t) = p∞ + (p(0⁺) − p∞)·e^(−t/τ1), τ1 = m1·c_v/hA1 and
+/// p∞ = p(0⁻)·V1(0⁻)/V1(0⁺) (docs/model.md). The time constant read off the run is τ1 to 5 %
+/// (in fact to the heat lost during the compression), and p∞ is the isotherm's.
+#[test]
+fn a_closed_chamber_relaxes_with_its_time_constant() {
+    fn compression(t: f64) -> (f64, f64) {
+        let (depth, time) = (0.04, 0.01);
+        match t < time {
+            true => (depth * t / time, depth / time),
+            false => (depth, 0.0),
+        }
+    }
+    let p = Params::default();
+    let mut side = Side::new(&p, compression);
+    side.valve = 0.0;
+    let air = side.air;
+    let mut x = side.start();
+    let mut w = Work::new(6);
+    adaptive::advance(&side, &mut x, 0.0, 0.01, 1e-10, &mut w).unwrap();
+    let (h, p0) = (compression(1.0).0, x[0]);
+    let m1 = air.masses(h, &[x[0], x[1], x[2], x[3]])[0];
+    let tau = m1 * air.r / (air.gamma - 1.0) / air.ha[0];
+    let p_inf = air.p10 * air.v10 / air.volume(h);
+    assert!(p0 > p_inf * 1.01, "{p0} vs {p_inf}");
+    // Sample the relaxation at τ/10 steps over 4τ: e^(−t/τ) at each.
+    let (dt, mut t, mut crossed) = (tau / 10.0, 0.0, None);
+    let mut worst: f64 = 0.0;
+    for _ in 0..40 {
+        let before = (x[0] - p_inf) / (p0 - p_inf);
+        adaptive::advance(&side, &mut x, 0.01 + t, dt, 1e-10, &mut w).unwrap();
+        t += dt;
+        let ratio = (x[0] - p_inf) / (p0 - p_inf);
+        worst = worst.max((ratio - (-t / tau).exp()).abs());
+        if before > (-1.0f64).exp() && ratio <= (-1.0f64).exp() {
+            // The time it fell to 1/e, interpolated in its logarithm.
+            crossed = Some(t - dt + dt * (-1.0 - before.ln()) / (ratio.ln() - before.ln()));
+        }
+    }
+    let measured = crossed.expect("never fell to 1/e");
+    assert!((measured / tau - 1.0).abs() < 0.05, "τ = {measured} s against m1·c_v/hA1 = {tau} s");
+    assert!(worst < 0.01, "{worst}");
+    assert!(tau > 5.0 && tau < 15.0, "{tau}: about 10 s for the bellows");
 }
 
 /// Energy of the truck with every damper removed and leaf springs (the model's air spring is
@@ -236,13 +322,13 @@ fn an_undamped_drop_keeps_its_energy() {
 }
 
 /// Slow compression of the rear-left side by warping the road 10 cm (left rear and right front
-/// up, the other two down, so that the body cannot follow by tilting): the gas follows the
-/// adiabat of both chambers with the orifice open and of the main chamber alone with it closed
-/// (docs/model.md), within 0.5 % of the force.
+/// up, the other two down, so that the body cannot follow by tilting): the gas of adiabatic
+/// chambers follows the adiabat of both chambers with the orifice open and of the main chamber
+/// alone with it closed (docs/model.md), within 0.5 % of the force.
 #[test]
 fn slow_compression_follows_the_adiabatic_laws() {
     for valve in [1.0, 0.0] {
-        let p = nonlinear(matched());
+        let p = nonlinear(adiabatic(matched()));
         let mut sim = Simulation::at_equilibrium(p.clone(), &Inputs::zeros()).unwrap();
         sim.set_valves([valve, valve]).unwrap();
         let air = Pneumatics::new(&p);
@@ -304,24 +390,91 @@ fn a_warped_road_has_an_equilibrium() {
     assert!(r.amax() < 1e-9, "{}", r.amax());
 }
 
-/// A road beyond the springs' travel (no bump stops in the model) is refused, naming why, and
-/// the state stays the last good one.
+/// The rear-left wheel pushed up 0.8 m at 0.8 m/s: its bump stop takes the stroke, the body
+/// rides up on it, and the air spring stays inside its gas laws (without the stops its main
+/// chamber was squeezed to nothing at h = V10/ν = 173 mm and the step refused).
 #[test]
-fn a_stroke_beyond_the_gas_laws_is_refused_and_the_state_stays() {
-    let mut sim = Simulation::at_equilibrium(nonlinear(Params::default()), &Inputs::zeros()).unwrap();
-    let mut refused = None;
+fn the_bump_stop_takes_a_stroke_beyond_the_gas_laws() {
+    let p = nonlinear(Params::default());
+    let mut sim = Simulation::at_equilibrium(p.clone(), &Inputs::zeros()).unwrap();
+    let (mut deepest, mut strongest): (f64, f64) = (0.0, 0.0);
     for k in 0..400 {
-        let lift = 0.002 * k as f64; // the rear-left wheel pushed up 2 mm per 2.5 ms step
-        let before = sim.state().clone();
-        if let Err(e) = sim.step(0.0025, &Inputs::from_column_slice(&[0.0, 0.0, lift, 0.0]), &Inputs::zeros()) {
-            assert_eq!(sim.state(), &before);
-            refused = Some(e);
-            break;
-        }
+        let lift = 0.002 * k as f64;
+        sim.step(0.0025, &Inputs::from_column_slice(&[0.0, 0.0, lift, 0.0]), &Inputs::zeros()).unwrap();
+        deepest = deepest.max(sim.compressions()[2]);
+        strongest = strongest.max(sim.stop_forces()[2]);
     }
-    // The body rolls over the raised wheel: the other rear spring runs out of area first.
-    let e = refused.expect("a 0.8 m stroke was accepted");
-    assert!(e.contains("zero volume") || e.contains("zero effective area"), "{e}");
+    assert!(deepest > p.bump_clearance_rear && deepest < p.v10 / p.nu, "{deepest}");
+    // Lifting its share of the body: kilonewtons to tens of kN, not MN.
+    assert!(strongest > 1e3 && strongest < 2e5, "{strongest}");
+}
+
+/// What the gas laws cannot hold even with the stops, or a stop crushed past its law, is
+/// refused naming the corner and why, and the state stays the last good one.
+#[test]
+fn a_state_beyond_the_stops_is_refused_naming_the_corner() {
+    let mut sim = Simulation::at_equilibrium(nonlinear(Params::default()), &Inputs::zeros()).unwrap();
+    let before = sim.state().clone();
+    let mut crushed = before.clone();
+    crushed[dof::WHEEL_FR] = 0.08 + stops::MAX_PENETRATION + 0.01;
+    let e = sim.set_state(crushed.as_slice()).unwrap_err();
+    assert!(e.contains("end stop is penetrated") && e.contains("(corner fr)"), "{e}");
+    let mut squeezed = before.clone();
+    squeezed[dof::WHEEL_RL] = 0.2;
+    let e = sim.set_state(squeezed.as_slice()).unwrap_err();
+    assert!(e.contains("zero volume") && e.contains("(corner rl)"), "{e}");
+    let mut frozen = before;
+    frozen[temperature_state(1)] = -400.0;
+    let e = sim.set_state(frozen.as_slice()).unwrap_err();
+    assert!(e.contains("temperature is not positive") && e.contains("(corner rr)"), "{e}");
+}
+
+/// Too little gas for the load: the rear sags into its bump stops, which carry what the gas
+/// cannot (the statics of the rear sides: spring and stop together carry the side's load).
+#[test]
+fn a_rear_short_of_gas_rests_on_its_bump_stops() {
+    // Half the pressure that carries the load: the rear sinks 89 mm, 19 mm into its stops.
+    let p = nonlinear(Params { p10: 0.3e6, ..matched() });
+    let sim = Simulation::at_equilibrium(p.clone(), &Inputs::zeros()).unwrap();
+    let (h, stops, springs) = (sim.compressions(), sim.stop_forces(), sim.spring_forces());
+    let side = p.rear_static_load() / 2.0;
+    for i in [2, 3] {
+        assert!(h[i] > p.bump_clearance_rear, "{h}");
+        assert!(stops[i] > 0.0);
+        let carried = springs[i] + side + stops[i];
+        assert!((carried / side - 1.0).abs() < 0.02, "corner {i}: {carried} of {side}");
+    }
+    // Without the stops in reach the rear sinks deeper.
+    let free = Simulation::at_equilibrium(Params { bump_clearance_rear: 0.5, ..p }, &Inputs::zeros()).unwrap();
+    assert!(free.compressions()[2] > h[2] + 0.01, "{} vs {}", free.compressions()[2], h[2]);
+}
+
+/// None of the second pass enters the linear mode: its states, outputs and steps are the same
+/// bits whatever the conductances and clearances, and it reports no stop force and T0.
+#[test]
+fn the_linear_mode_ignores_the_heat_and_the_stops() {
+    let q = Inputs::from_column_slice(&[0.05, -0.03, 0.2, 0.1]);
+    let run = |p: Params| {
+        let mut sim = Simulation::at_equilibrium(p, &Inputs::zeros()).unwrap();
+        for _ in 0..200 {
+            sim.step(0.0025, &q, &Inputs::zeros()).unwrap();
+        }
+        assert_eq!(sim.stop_forces(), Inputs::zeros());
+        assert_eq!(sim.temperatures(), [(sim.params().t0, sim.params().t0); 2]);
+        sim.state().clone()
+    };
+    let other = Params {
+        ha1: 0.0,
+        ha2: 20.0,
+        bump_clearance_front: 0.001,
+        bump_clearance_rear: 0.001,
+        rebound_clearance_front: 0.5,
+        rebound_clearance_rear: 0.001,
+        ..Params::default()
+    };
+    let x = run(Params::default());
+    assert_eq!(x.len(), 40);
+    assert_eq!(x, run(other));
 }
 
 /// rk4's step is checked on the linearization at rest; a motion that stiffens the springs can

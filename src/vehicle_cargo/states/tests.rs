@@ -3,13 +3,17 @@
 
 use super::*;
 use crate::fmi::{Causality, Model, Running, Values};
-use crate::model::{Params, Suspension};
+use crate::model::{Integrator, ModelType, Params, Suspension};
 use crate::vehicle_cargo::variables::VARIABLES;
 use crate::vehicle_cargo::{Configuration, ROAD_VELOCITIES};
 
 /// A run with every damping and both suspensions' parameters generic, away from equilibrium.
 fn run(rear: Suspension) -> Run {
-    let params = Params { rear_suspension: rear, ctfl: 1e3, ctfr: 2e3, ctrl: 3e3, ctrr: 4e3, ..Params::default() };
+    run_in(Params { rear_suspension: rear, ..Params::default() })
+}
+
+fn run_in(params: Params) -> Run {
+    let params = Params { ctfl: 1e3, ctfr: 2e3, ctrl: 3e3, ctrr: 4e3, ..params };
     let c = Configuration { params, ..Configuration::default() };
     let mut run = Run::at_equilibrium(&c).unwrap();
     for (k, &vr) in [vr::Q1, vr::Q2, vr::Q3, vr::Q4].iter().chain(&ROAD_VELOCITIES).enumerate() {
@@ -61,11 +65,14 @@ fn declared_dependencies_are_the_models_structure() {
     assert!(wrong.is_empty(), "declared dependencies differ from the model's:\n{}", wrong.join("\n"));
 }
 
-/// A state set is the state read back; the derivatives are the rates an exact step takes.
+/// A state set is the state read back; the derivatives are the rates a step takes (the exact
+/// step's, and the nonlinear mode's, whose temperatures are states of their own).
 #[test]
 fn states_round_trip_and_derivatives_are_the_step_rates() {
-    for rear in [Suspension::Air, Suspension::Leaf] {
-        let mut r = run(rear);
+    let nonlinear = Params { model_type: ModelType::Nonlinear, integrator: Integrator::Adaptive, ..Params::default() };
+    for params in [Params::default(), Params { rear_suspension: Suspension::Leaf, ..Params::default() }, nonlinear] {
+        let (rear, linear) = (params.rear_suspension, params.model_type == ModelType::Linear);
+        let mut r = run_in(params);
         let mut x = [0.0; STATE_COUNT];
         r.continuous_states(&mut x).unwrap();
         let moved: Vec<f64> =
@@ -75,7 +82,8 @@ fn states_round_trip_and_derivatives_are_the_step_rates() {
         r.continuous_states(&mut back).unwrap();
         for (k, (a, b)) in moved.iter().zip(back).enumerate() {
             let leaf_pressure = rear == Suspension::Leaf && matches!(SLOTS[k], Slot::Pressure(_));
-            let expected = if leaf_pressure { x[k] } else { *a };
+            let no_temperature = (linear || rear == Suspension::Leaf) && matches!(SLOTS[k], Slot::Temperature(_));
+            let expected = if leaf_pressure || no_temperature { x[k] } else { *a };
             assert!((expected - b).abs() <= 1e-9 * expected.abs().max(1.0), "{rear:?} state {k}: {expected} vs {b}");
         }
         let mut dx = [0.0; STATE_COUNT];
