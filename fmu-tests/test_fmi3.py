@@ -57,7 +57,7 @@ def test_fmi3_description_has_the_fmi2_variables_time_and_the_event_indicators(m
     assert md3.instantiationToken == model_description.guid
     assert set(fmi3) == set(fmi2) | {"time"} | {name for name, _ in indicators}
     # Each event indicator a local continuous Float64 after time, in FMI 2.0's order.
-    assert len(indicators) == model_description.numberOfEventIndicators == md3.numberOfEventIndicators == 12
+    assert len(indicators) == model_description.numberOfEventIndicators == md3.numberOfEventIndicators == 20
     assert [(u.variable.name, u.variable.description) for u in md3.eventIndicators] == indicators
     time = fmi3["time"].valueReference
     for k, u in enumerate(md3.eventIndicators):
@@ -162,7 +162,7 @@ SOLVERS = {
     "CVode": dict(solver="CVode", relative_tolerance=1e-10),
     "Euler": dict(solver="Euler", step_size=1e-4, output_interval=1e-4),
 }
-# Both archives declare the 12 contacts as event indicators (constant in the linear mode), so
+# Both archives declare the 20 contacts as event indicators (constant in the linear mode), so
 # CVode carries the same root functions behind both and takes the same steps: identical (0
 # measured), as Euler.
 SAME_SOLUTION = {"CVode": 1e-12, "Euler": 1e-12}

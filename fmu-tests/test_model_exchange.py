@@ -154,11 +154,11 @@ RF = pytest.mark.parametrize("rf", [None, 1e5], ids=["default RF", "RF 1e5"])
 def test_the_archive_offers_model_exchange_beside_co_simulation(model_description):
     me, cs = model_description.modelExchange, model_description.coSimulation
     assert me is not None and me.modelIdentifier == cs.modelIdentifier
-    assert model_description.numberOfEventIndicators == 12
+    assert model_description.numberOfEventIndicators == 20
     states = [d.variable.derivative for d in model_description.derivatives]
-    assert len(states) == 40
+    assert len(states) == 44
     nominals = {v.name: float(v.nominal) for v in states}
-    assert nominals["p1_rl"] == 1e5 and nominals["body_z"] == 1e-2, nominals
+    assert nominals["p1_rl"] == 1e5 and nominals["body_z"] == 1e-2 and nominals["T2_rr"] == 300, nominals
 
 
 @RF

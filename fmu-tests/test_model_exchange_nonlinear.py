@@ -1,5 +1,5 @@
 """Model Exchange in the nonlinear mode: fmpy's CVode, locating the contacts' state events from
-the 12 event indicators, against Co-Simulation's adaptive integrator (which steps onto contact
+the 20 event indicators, against Co-Simulation's adaptive integrator (which steps onto contact
 changes itself), over a block that throws the upper cargo layer off its cushion and the wheels
 off the road.
 
@@ -58,7 +58,7 @@ def column(bump, run, name):
 
 
 def test_the_archive_declares_the_contacts_as_event_indicators(model_description):
-    assert model_description.numberOfEventIndicators == 12
+    assert model_description.numberOfEventIndicators == 20
 
 
 def test_cvode_with_state_events_equals_the_adaptive_co_simulation(bump):

@@ -1,8 +1,10 @@
 """The nonlinear mode (modelType = nonlinear, integrator = adaptive) through the packed FMU.
 
-- small motion: the nonlinear outputs equal the linear ones to 1e-3 of their peak;
-- a slowly compressed rear side: spring force within 0.5 % of the adiabatic law, valves open
-  (both chambers) and closed (main chamber alone), written here from docs/model.md;
+- small motion: the nonlinear outputs of adiabatic chambers (hA1 = hA2 = 0, what the linear
+  model linearizes) equal the linear ones to 1e-3 of their peak;
+- a slowly compressed rear side of adiabatic chambers: spring force within 0.5 % of the
+  adiabatic law, valves open (both chambers) and closed (main chamber alone), written here
+  from docs/model.md;
 - a violent bump (a 12 cm block at 20 m/s): the linear model pulls the upper cargo layer down
   faster than gravity, the nonlinear one never does, and no total wheel load goes below zero;
 - exact with nonlinear is refused at initialization, naming the integrator.
@@ -15,6 +17,8 @@ from test_hardening import fmu, refused  # noqa: F401 (fixture)
 G = 9.81
 H = 0.0025
 NONLINEAR = dict(modelType="nonlinear", integrator="adaptive")
+# Chambers whose walls take no heat: the linear model is their linearization.
+ADIABATIC = dict(hA1=0.0, hA2=0.0, **NONLINEAR)
 ACCELERATIONS = ["floor_acc_z", "floor_acc_pitch", "floor_acc_roll", "cargo1_acc_z", "cargo1_acc_pitch",
                  "cargo1_acc_roll", "cargo2_acc_z", "cargo2_acc_pitch", "cargo2_acc_roll", "seat_acc_z"]
 CORNERS = ["fl", "fr", "rl", "rr"]
@@ -48,7 +52,7 @@ def test_small_motion_is_the_linear_model(run_fmu):
                   a * np.sin(2 * np.pi * 11 * t + 2), a * np.sin(2 * np.pi * 7 * t + 3)], axis=1)
     read = ACCELERATIONS + [f"h_{c}" for c in CORNERS] + [f"wheel_load_{c}" for c in CORNERS] + ["p1_rl", "p2_rr"]
     linear = run_fmu(dict(P10=p10), u, H, read=read)
-    nonlinear = run_fmu(dict(P10=p10, rtol=1e-8, **NONLINEAR), u, H, read=read)
+    nonlinear = run_fmu(dict(P10=p10, rtol=1e-8, **ADIABATIC), u, H, read=read)
     for name in read:
         if name.startswith("p"):
             lin, non = linear[name] - p10, nonlinear[name] - p10
@@ -68,7 +72,7 @@ def test_slow_compression_follows_the_adiabatic_law(run_fmu, variables, valve):
     t = np.arange(1, 401) * 0.05
     w = 0.1 * 0.5 * (1 - np.cos(np.pi * t / 20.0))
     u = np.stack([-w, w, w, -w], axis=1)
-    start = dict(P10=p10, valve_rl=valve, valve_rr=valve, **NONLINEAR)
+    start = dict(P10=p10, valve_rl=valve, valve_rr=valve, **ADIABATIC)
     out = run_fmu(start, u, 0.05, read=["h_rl", "spring_force_rl"])
     h = out["h_rl"]
     assert h.max() > 0.035

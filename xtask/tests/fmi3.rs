@@ -608,7 +608,7 @@ fn model_exchange_refuses_what_its_modes_and_sizes_do_not_allow() {
     unsafe {
         fmu.assert_refused(
             (a.set_continuous_states)(fmu.i, x.as_ptr(), n - 1),
-            &["has 39 elements", "40 continuous states"],
+            &["has 43 elements", "44 continuous states"],
         );
         let fmu = Fmu::continuous_time();
         let mut bad = x.clone();
@@ -664,7 +664,7 @@ fn model_exchange_event_indicators_equal_fmi2_model_exchange_bit_for_bit() {
     let mut count = 0;
     // SAFETY: valid out-pointer.
     assert_eq!(unsafe { (a.get_number_of_event_indicators)(fmu.i, &mut count) }, OK);
-    assert_eq!(count, 12);
+    assert_eq!(count, 20);
     // Off equilibrium: the upper layer lifted off its cushion, the front-left wheel pressed in,
     // the body rolling, the road under the rear-right wheel dropped away.
     let (_, mut x) = fmu.states(a.get_continuous_states);
@@ -700,9 +700,11 @@ fn model_exchange_event_indicators_equal_fmi2_model_exchange_bit_for_bit() {
     assert_eq!(unsafe { (a.get_event_indicators)(fmu.i, z3.as_mut_ptr(), count) }, OK);
     assert_eq!(z3.iter().map(|z| z.to_bits()).collect::<Vec<_>>(), z2.iter().map(|z| z.to_bits()).collect::<Vec<_>>());
     // The contacts did move: the upper cushion open, the rear-right tyre off the road, the
-    // front-left one loaded more.
-    assert!(z3[8..].iter().all(|&z| z < -1.0), "{z3:?}");
+    // front-left one loaded more, its suspension extended (further from its bump stop, nearer
+    // its rebound limit).
+    assert!(z3[8..12].iter().all(|&z| z < -1.0), "{z3:?}");
     assert!(z3[3] < 0.0 && z3[0] > 1.0, "{z3:?}");
+    assert!(z3[12] > 1.0 && z3[16] < 1.0, "{z3:?}");
     // Each is also its Float64 variable.
     assert_eq!(fmu.get(&INDICATORS.collect::<Vec<_>>()), (OK, z3));
 }
@@ -717,7 +719,7 @@ fn event_indicators_of_a_wrong_size_null_or_out_of_phase_are_refused() {
         for wrong in [n - 1, n + 1, 0] {
             let fmu = Fmu::continuous_time();
             let status = (a.get_event_indicators)(fmu.i, z.as_mut_ptr(), wrong);
-            fmu.assert_refused(status, &[&format!("has {wrong} elements"), "12 event indicators"]);
+            fmu.assert_refused(status, &[&format!("has {wrong} elements"), "20 event indicators"]);
         }
         let fmu = Fmu::continuous_time();
         fmu.assert_refused((a.get_event_indicators)(fmu.i, ptr::null_mut(), n), &["NULL"]);

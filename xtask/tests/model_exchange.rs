@@ -156,6 +156,9 @@ fn directional_derivatives_of_the_derivatives_are_the_change_of_the_derivatives(
     assert_eq!(me.enter_continuous_time_mode(), Status::Ok);
     let mut x = [0.0; NX];
     assert_eq!(me.get_continuous_states(&mut x), Status::Ok);
+    // The derivatives at x as set (its pressures converted as every moved state's are): a state
+    // the linear mode ignores (a temperature) changes nothing, to the bit.
+    assert_eq!(me.set_continuous_states(&x), Status::Ok);
     let mut before = [0.0; NX];
     assert_eq!(me.get_derivatives(&mut before), Status::Ok);
     let derivatives: Vec<u32> = STATES.iter().map(|s| s.derivative).collect();
@@ -255,15 +258,55 @@ fn the_event_indicators_are_the_nonlinear_contacts_and_constants_in_the_linear_m
     let (rest, lifted, acc) = indicators_at_rest_and_lifted(2);
     // At rest every contact carries about its static load (the road of road(0) barely tilts it).
     assert!(rest.iter().all(|&z| (z - 1.0).abs() < 0.1), "{rest:?}");
-    // Lifted: the upper cushion's four corners open, the lower cushion and the tyres stay shut,
-    // and the layer falls at exactly g (in the interface's convention, upwards positive).
-    assert!(lifted[8..].iter().all(|&z| z < -1.0), "{lifted:?}");
-    assert!(lifted[..8].iter().zip(&rest).all(|(a, b)| a == b), "{lifted:?} against {rest:?}");
+    // Lifted: the upper cushion's four corners open, the lower cushion, the tyres and the end
+    // stops stay as they were, and the layer falls at exactly g (in the interface's convention,
+    // upwards positive).
+    assert!(lifted[8..12].iter().all(|&z| z < -1.0), "{lifted:?}");
+    let others = |z: &[f64; NZ]| [&z[..8], &z[12..]].concat();
+    assert_eq!(others(&lifted), others(&rest));
     assert!((acc + 9.81).abs() < 1e-9, "{acc}");
     // The linear model's contacts never open: the indicators stay 1 whatever the states.
     let (rest, lifted, acc) = indicators_at_rest_and_lifted(1);
     assert_eq!((rest, lifted), ([1.0; NZ], [1.0; NZ]));
     assert!(acc < -100.0, "the linear cushion pulls the layer back: {acc}");
+}
+
+/// The end stops' indicators (bump fl…rr, then rebound fl…rr, after the 12 contacts) are the
+/// free travel left over the clearance: a front-left wheel raised 0.1 m into its 80 mm bump
+/// stop crosses its indicator, and its stop pushes the body up; the chambers'
+/// temperatures are states whose rates follow a compression.
+#[test]
+fn the_end_stops_are_event_indicators_and_the_temperatures_states_in_the_nonlinear_mode() {
+    let library = library();
+    let mut fmu = instance(&library, FmuType::ModelExchange);
+    assert_eq!(fmu.set_integer(&[vr("modelType"), vr("integrator")], &[2, 3]), Status::Ok);
+    initialize(&mut fmu);
+    assert_eq!(fmu.new_discrete_states().0, Status::Ok);
+    assert_eq!(fmu.enter_continuous_time_mode(), Status::Ok);
+    let (mut rest, mut raised, mut x, mut dx) = ([f64::NAN; NZ], [f64::NAN; NZ], [0.0; NX], [0.0; NX]);
+    assert_eq!(fmu.get_event_indicators(&mut rest), Status::Ok);
+    assert!(rest[12..].iter().all(|&z| (z - 1.0).abs() < 0.01), "{rest:?}");
+    assert_eq!(fmu.get_continuous_states(&mut x), Status::Ok);
+    assert!((x[state_index("T1_rl")] - 293.0).abs() < 1e-9 && (x[state_index("T2_rr")] - 293.0).abs() < 1e-9);
+    x[state_index("wheel_fl_z")] += 0.1;
+    x[state_index("wheel_rl_z_vel")] = 0.5; // compressing the rear-left spring
+    assert_eq!(fmu.set_continuous_states(&x), Status::Ok);
+    assert_eq!(fmu.get_event_indicators(&mut raised), Status::Ok);
+    // Its bump indicator crosses zero, its rebound indicator grows; the other corners' stay.
+    assert!(raised[12] < 0.0 && raised[16] > rest[16], "{raised:?}");
+    assert!((13..NZ).filter(|&i| i != 16).all(|i| raised[i] == rest[i]), "{raised:?} against {rest:?}");
+    let mut force = [0.0];
+    assert_eq!(fmu.get_real(&[vr("stop_force_fl")], &mut force), Status::Ok);
+    assert!(force[0] > 1e3, "{force:?}");
+    assert_eq!(fmu.get_derivatives(&mut dx), Status::Ok);
+    // The compression heats the main chamber as an adiabat (at T0 the wall takes nothing, at
+    // rest the orifice carries nothing): Ṫ1 = (γ − 1)·T0·ν·ḣ/V1(h) with the defaults.
+    let heating = dx[state_index("T1_rl")];
+    let mut h = [0.0];
+    assert_eq!(fmu.get_real(&[vr("h_rl")], &mut h), Status::Ok);
+    let adiabat = 0.4 * 293.0 * 0.01686 * 0.5 / (0.00292 - 0.01686 * h[0]);
+    assert!((heating / adiabat - 1.0).abs() < 1e-9, "{heating} against {adiabat}");
+    assert_eq!(dx[state_index("T1_rr")], 0.0);
 }
 
 #[test]
