@@ -10,7 +10,7 @@ pub mod codegen;
 pub mod continuous;
 mod export;
 pub mod ffi;
-pub mod handles;
+pub use fmi_core::handles;
 pub mod instance;
 pub mod life;
 pub mod logger;
