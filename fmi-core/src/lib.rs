@@ -1,3 +1,95 @@
-//! What every FMI standard's layer shares, whatever its C names: the registry of live handles.
+//! What every FMI standard's layer shares, whatever its C names: the model traits a model is
+//! written against once, the registry of live handles, the life of an instance (its phase,
+//! time and FMU state, serialized under the standard's tag), value access and its checks,
+//! logging and its categories, continuous states, and the state machine as data over each
+//! standard's table ([`Standard`]). The crates `fmi2` and `fmi3` add only their standard's C
+//! symbols, C types, state table and names on top; neither knows the other.
 
+pub mod access;
+pub mod bytes;
+pub mod continuous;
+pub mod ffi;
 pub mod handles;
+pub mod instance;
+pub mod life;
+pub mod logger;
+pub mod model_exchange;
+pub mod state_machine;
+pub mod variables;
+
+pub use bytes::{Reader, Writer};
+pub use continuous::{ContinuousState, ContinuousStates};
+pub use instance::Instance;
+pub use life::Snapshot;
+pub use state_machine::{Call, Interface, Standard, State};
+pub use variables::{Causality, ValueType, Variability, Variable};
+
+/// fmi2Status and fmi3Status, ordered by severity: both standards give these five the same
+/// values. (fmi2Pending, 5, answers an asynchronous step, which no FMU of this layer takes.)
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Status {
+    Ok = 0,
+    Warning = 1,
+    Discard = 2,
+    Error = 3,
+    Fatal = 4,
+}
+
+/// Why a model refused a call; the FMI layer logs it with the function's name.
+pub type ModelResult<T> = Result<T, String>;
+
+/// What both halves of a model answer: values by value reference, derivatives and their own
+/// serialization. Value references reaching these methods have been checked against
+/// [`Model::VARIABLES`]: they exist, have the right type and may be set now, and set values are
+/// finite and inside their declared range. A setter that returns an error leaves the model as
+/// it was (the layer relies on it to set one value without a copy).
+pub trait Values: Sized + Clone {
+    fn get_real(&mut self, vr: u32) -> ModelResult<f64>;
+    fn set_real(&mut self, vr: u32, value: f64) -> ModelResult<()>;
+    /// Integer and Enumeration variables.
+    fn get_integer(&mut self, vr: u32) -> ModelResult<i32>;
+    fn set_integer(&mut self, vr: u32, value: i32) -> ModelResult<()>;
+    /// The first time derivative of Real input `vr`, for the next step only.
+    fn set_input_derivative(&mut self, vr: u32, value: f64) -> ModelResult<()>;
+    /// The first time derivative of Real output `vr` at the current point.
+    fn output_derivative(&mut self, vr: u32) -> ModelResult<f64>;
+    /// dv_unknown = J·dv_known with J = ∂unknowns/∂knowns at the current point; the knowns are
+    /// inputs or continuous states, the unknowns outputs, locals (state derivatives among them)
+    /// or calculated parameters.
+    fn directional_derivative(&mut self, unknowns: &[u32], knowns: &[u32], dv_known: &[f64]) -> ModelResult<Vec<f64>>;
+    /// Everything needed to go on from here, as plain bytes.
+    fn serialize(&self, out: &mut Writer);
+    fn deserialize(input: &mut Reader) -> ModelResult<Self>;
+}
+
+/// A model before its run, the configuring half: parameters, inputs and the start they give.
+/// The FMI layer holds either this or its [`Model::Running`] half, never both, so the phase of
+/// an instance exists once, in the layer's state.
+pub trait Model: Values + 'static {
+    /// Identifies the variable table; a host that asks for another one is refused.
+    const GUID: &'static str;
+    /// Indexed by value reference.
+    const VARIABLES: &'static [Variable];
+    /// Whether the instantiate functions accept Model Exchange (the model then implements
+    /// [`ContinuousStates`] in both halves, and its library exports Model Exchange's symbols).
+    const MODEL_EXCHANGE: bool = false;
+    type Running: Running;
+
+    /// A model with every variable at its start value.
+    fn new() -> Self;
+    /// The end of initialization: the running half, from this configuration (which stays as
+    /// it was when it is refused).
+    fn start(&mut self) -> ModelResult<Self::Running>;
+    /// What the user should hear about a configuration the model runs with but probably did
+    /// not mean; the layer logs each and ExitInitializationMode returns Warning.
+    fn warnings(&self) -> Vec<String> {
+        Vec::new()
+    }
+}
+
+/// A model during its run: fixed parameters are frozen in it, inputs and tunables still move.
+pub trait Running: Values + 'static {
+    /// Advances the model by h (time itself is kept by the FMI layer).
+    fn do_step(&mut self, h: f64) -> ModelResult<()>;
+}

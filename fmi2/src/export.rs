@@ -16,25 +16,35 @@ macro_rules! export_fmi2 {
             #![allow(non_snake_case, clippy::missing_safety_doc)]
             use super::*;
             use $crate::ffi::model_exchange as me;
+            use $crate::ffi;
+            use $crate::fmi_core::ffi as core_ffi;
             use $crate::types::*;
             type M = $model;
+            type I = $crate::Instance<M>;
 
             $crate::fmi2_symbols! {
-                fmi2EnterEventMode(c: Component) -> Status = me::enter_event_mode::<M>(c);
+                fmi2EnterEventMode(c: Component) -> Status
+                    = ffi::simple::<M>(c, "fmi2EnterEventMode", |i| i.enter_event_mode());
                 fmi2NewDiscreteStates(c: Component, info: *mut EventInfo) -> Status = me::new_discrete_states::<M>(c, info);
-                fmi2EnterContinuousTimeMode(c: Component) -> Status = me::enter_continuous_time_mode::<M>(c);
+                fmi2EnterContinuousTimeMode(c: Component) -> Status
+                    = ffi::simple::<M>(c, "fmi2EnterContinuousTimeMode", |i| i.enter_continuous_time_mode());
                 fmi2CompletedIntegratorStep(c: Component, _no_set_prior: Boolean, enter_event: *mut Boolean,
                     terminate: *mut Boolean) -> Status = me::completed_integrator_step::<M>(c, enter_event, terminate);
-                fmi2SetTime(c: Component, t: Real) -> Status = me::set_time::<M>(c, t);
+                fmi2SetTime(c: Component, t: Real) -> Status = core_ffi::with::<I>(c, "fmi2SetTime", |i| i.set_time(t));
                 fmi2SetContinuousStates(c: Component, x: *const Real, nx: usize) -> Status
                     = me::set_continuous_states::<M>(c, x, nx);
-                fmi2GetDerivatives(c: Component, dx: *mut Real, nx: usize) -> Status = me::get_derivatives::<M>(c, dx, nx);
+                fmi2GetDerivatives(c: Component, dx: *mut Real, nx: usize) -> Status
+                    = me::with_array::<M, _>(c, "fmi2GetDerivatives", (dx, nx, "derivatives[]"),
+                        |i, dx| i.get_derivatives(dx, "derivatives"));
                 fmi2GetEventIndicators(c: Component, z: *mut Real, ni: usize) -> Status
-                    = me::get_event_indicators::<M>(c, z, ni);
+                    = me::with_array::<M, _>(c, "fmi2GetEventIndicators", (z, ni, "eventIndicators[]"),
+                        |i, z| i.get_event_indicators(z, "eventIndicators"));
                 fmi2GetContinuousStates(c: Component, x: *mut Real, nx: usize) -> Status
-                    = me::get_continuous_states::<M>(c, x, nx);
+                    = me::with_array::<M, _>(c, "fmi2GetContinuousStates", (x, nx, "x[]"),
+                        |i, x| i.get_continuous_states(x, "x"));
                 fmi2GetNominalsOfContinuousStates(c: Component, x_nominal: *mut Real, nx: usize) -> Status
-                    = me::get_nominals::<M>(c, x_nominal, nx);
+                    = me::with_array::<M, _>(c, "fmi2GetNominalsOfContinuousStates", (x_nominal, nx, "x_nominal[]"),
+                        |i, x| i.get_nominals(x, "x_nominal"));
             }
         }
     };
@@ -45,9 +55,11 @@ macro_rules! export_fmi2 {
             use super::*;
             use std::ffi::{c_char, c_int};
             use $crate::ffi;
+            use $crate::fmi_core::ffi as core_ffi;
             use $crate::types::*;
             use $crate::ValueType;
             type M = $model;
+            type I = $crate::Instance<M>;
 
             #[no_mangle]
             pub extern "C" fn fmi2GetTypesPlatform() -> *const c_char {
@@ -63,7 +75,7 @@ macro_rules! export_fmi2 {
                 fmi2Instantiate(name: FmiString, fmu_type: c_int, guid: FmiString, _resource_location: FmiString,
                     callbacks: *const CallbackFunctions, _visible: Boolean, logging_on: Boolean) -> Component
                     = ffi::instantiate::<M>(name, fmu_type, guid, callbacks, logging_on);
-                fmi2FreeInstance(c: Component) -> () = ffi::free_instance::<M>(c);
+                fmi2FreeInstance(c: Component) -> () = core_ffi::free_instance::<I>(c);
                 fmi2SetupExperiment(c: Component, _tol_defined: Boolean, _tol: Real, start: Real, stop_defined: Boolean,
                     stop: Real) -> Status = ffi::setup_experiment::<M>(c, start, stop_defined, stop);
                 fmi2EnterInitializationMode(c: Component) -> Status
@@ -88,15 +100,15 @@ macro_rules! export_fmi2 {
                     = ffi::set_none::<M, _>(c, "fmi2SetBoolean", ValueType::Boolean, vr, n, value);
                 fmi2SetString(c: Component, vr: *const ValueReference, n: usize, value: *const FmiString) -> Status
                     = ffi::set_none::<M, _>(c, "fmi2SetString", ValueType::String, vr, n, value);
-                fmi2GetFMUstate(c: Component, state: *mut FmuStatePtr) -> Status = ffi::get_fmu_state::<M>(c, state);
-                fmi2SetFMUstate(c: Component, state: FmuStatePtr) -> Status = ffi::set_fmu_state::<M>(c, state);
-                fmi2FreeFMUstate(c: Component, state: *mut FmuStatePtr) -> Status = ffi::free_fmu_state::<M>(c, state);
+                fmi2GetFMUstate(c: Component, state: *mut FmuStatePtr) -> Status = core_ffi::get_fmu_state::<I>(c, state);
+                fmi2SetFMUstate(c: Component, state: FmuStatePtr) -> Status = core_ffi::set_fmu_state::<I>(c, state);
+                fmi2FreeFMUstate(c: Component, state: *mut FmuStatePtr) -> Status = core_ffi::free_fmu_state::<I>(c, state);
                 fmi2SerializedFMUstateSize(c: Component, state: FmuStatePtr, size: *mut usize) -> Status
-                    = ffi::serialized_size::<M>(c, state, size);
+                    = core_ffi::serialized_size::<I>(c, state, size);
                 fmi2SerializeFMUstate(c: Component, state: FmuStatePtr, bytes: *mut Byte, size: usize) -> Status
-                    = ffi::serialize::<M>(c, state, bytes, size);
+                    = core_ffi::serialize::<I>(c, state, bytes.cast(), size);
                 fmi2DeSerializeFMUstate(c: Component, bytes: *const Byte, size: usize, state: *mut FmuStatePtr) -> Status
-                    = ffi::deserialize::<M>(c, bytes, size, state);
+                    = core_ffi::deserialize::<I>(c, bytes.cast(), size, state);
                 fmi2GetDirectionalDerivative(c: Component, unknown: *const ValueReference, n_unknown: usize,
                     known: *const ValueReference, n_known: usize, dv_known: *const Real, dv_unknown: *mut Real) -> Status
                     = ffi::get_directional_derivative::<M>(c, unknown, n_unknown, known, n_known, dv_known, dv_unknown);

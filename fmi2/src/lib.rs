@@ -1,85 +1,25 @@
-//! A generic FMI 2.0 layer, Co-Simulation and Model Exchange: the state machines, logging,
-//! value-reference checks, FMU-state serialization and the C API. It knows a model only through the [`Model`] trait
-//! and its variable table, which [`codegen`] (feature `codegen`, for build scripts) generates
-//! from the model's modelDescription source.
+//! FMI 2.0, Co-Simulation and Model Exchange, on the core (`fmi-core`): this crate adds only
+//! FMI 2.0's C types ([`types`]), its state table ([`state_machine`]), the functions only FMI
+//! 2.0 has ([`instance`]), its logger callback ([`logger`]), its thin C boundary ([`ffi`],
+//! [`export_fmi2!`]) and, for build scripts, the generator of a model's variable table and
+//! modelDescription from its source ([`codegen`], feature `codegen`). A model is written
+//! against the core's traits, re-exported here.
 
-pub mod access;
-pub mod bytes;
 #[cfg(feature = "codegen")]
 pub mod codegen;
-pub mod continuous;
 mod export;
 pub mod ffi;
-pub use fmi_core::handles;
 pub mod instance;
-pub mod life;
 pub mod logger;
-pub mod model_exchange;
 pub mod state_machine;
 pub mod types;
-pub mod variables;
 
-pub use bytes::{Reader, Writer};
-pub use continuous::{ContinuousState, ContinuousStates};
+pub use fmi_core::{access, bytes, continuous, handles, life, variables};
+pub use fmi_core::{Causality, ValueType, Variability, Variable};
+pub use fmi_core::{ContinuousState, ContinuousStates, Interface, Model, ModelResult, Reader, Running, Snapshot};
+pub use fmi_core::{Values, Writer};
 pub use instance::Instance;
-pub use life::Snapshot;
-pub use state_machine::Interface;
-pub use variables::{Causality, ValueType, Variability, Variable};
 
-/// Why a model refused a call; the FMI layer logs it with the function's name.
-pub type ModelResult<T> = Result<T, String>;
-
-/// What both halves of a model answer: values by value reference, derivatives and their own
-/// serialization. Value references reaching these methods have been checked against
-/// [`Model::VARIABLES`]: they exist, have the right type and may be set now, and set values are
-/// finite and inside their declared range. A setter that returns an error leaves the model as
-/// it was (the layer relies on it to set one value without a copy).
-pub trait Values: Sized + Clone {
-    fn get_real(&mut self, vr: u32) -> ModelResult<f64>;
-    fn set_real(&mut self, vr: u32, value: f64) -> ModelResult<()>;
-    /// Integer and Enumeration variables.
-    fn get_integer(&mut self, vr: u32) -> ModelResult<i32>;
-    fn set_integer(&mut self, vr: u32, value: i32) -> ModelResult<()>;
-    /// The first time derivative of Real input `vr`, for the next step only.
-    fn set_input_derivative(&mut self, vr: u32, value: f64) -> ModelResult<()>;
-    /// The first time derivative of Real output `vr` at the current point.
-    fn output_derivative(&mut self, vr: u32) -> ModelResult<f64>;
-    /// dv_unknown = J·dv_known with J = ∂unknowns/∂knowns at the current point; the knowns are
-    /// inputs or continuous states, the unknowns outputs, locals (state derivatives among them)
-    /// or calculated parameters.
-    fn directional_derivative(&mut self, unknowns: &[u32], knowns: &[u32], dv_known: &[f64]) -> ModelResult<Vec<f64>>;
-    /// Everything needed to go on from here, as plain bytes.
-    fn serialize(&self, out: &mut Writer);
-    fn deserialize(input: &mut Reader) -> ModelResult<Self>;
-}
-
-/// A model before its run, the configuring half: parameters, inputs and the start they give.
-/// The FMI layer holds either this or its [`Model::Running`] half, never both, so the phase of
-/// an instance exists once, in the layer's state.
-pub trait Model: Values {
-    /// Identifies the variable table; a host that asks for another one is refused.
-    const GUID: &'static str;
-    /// Indexed by value reference.
-    const VARIABLES: &'static [Variable];
-    /// Whether fmi2Instantiate accepts fmi2ModelExchange (the model then implements
-    /// [`ContinuousStates`] in both halves, and its library exports Model Exchange's symbols).
-    const MODEL_EXCHANGE: bool = false;
-    type Running: Running;
-
-    /// A model with every variable at its start value.
-    fn new() -> Self;
-    /// The end of initialization: the running half, from this configuration (which stays as
-    /// it was when it is refused).
-    fn start(&mut self) -> ModelResult<Self::Running>;
-    /// What the user should hear about a configuration the model runs with but probably did
-    /// not mean; the layer logs each and fmi2ExitInitializationMode returns fmi2Warning.
-    fn warnings(&self) -> Vec<String> {
-        Vec::new()
-    }
-}
-
-/// A model during its run: fixed parameters are frozen in it, inputs and tunables still move.
-pub trait Running: Values {
-    /// Advances the model by h (time itself is kept by the FMI layer).
-    fn do_step(&mut self, h: f64) -> ModelResult<()>;
-}
+/// For the exported symbols, which call the core in the model's crate.
+#[doc(hidden)]
+pub use fmi_core;

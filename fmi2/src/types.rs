@@ -15,17 +15,8 @@ pub type Byte = c_char;
 pub const FMI_TRUE: Boolean = 1;
 pub const FMI_FALSE: Boolean = 0;
 
-/// fmi2Status, ordered by severity.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
-pub enum Status {
-    Ok = 0,
-    Warning = 1,
-    Discard = 2,
-    Error = 3,
-    Fatal = 4,
-    Pending = 5,
-}
+/// fmi2Status: the core's (fmi2Pending, 5, answers an asynchronous step; none is taken here).
+pub use fmi_core::Status;
 
 /// fmi2Type.
 pub const MODEL_EXCHANGE: c_int = 0;

@@ -5,7 +5,7 @@
 //! with the reason.
 
 /// Exports the functions of the FMI 3.0 API for one model type, beside its `fmi2*` ones. With
-/// `model_exchange` the model implements [`ContinuousStates`](fmi2::ContinuousStates) in both
+/// `model_exchange` the model implements [`ContinuousStates`](fmi_core::ContinuousStates) in both
 /// halves and Model Exchange's functions run it (`MODEL_EXCHANGE` says whether
 /// fmi3InstantiateModelExchange accepts); without, it offers Co-Simulation only, and the lines
 /// of the table marked `[model_exchange]` answer fmi3Error without reaching the model (so it
@@ -31,11 +31,13 @@ macro_rules! export_fmi3 {
             use super::*;
             use std::ffi::c_char;
             use $crate::ffi;
+            use $crate::fmi_core::ffi as core_ffi;
+            use $crate::fmi_core::Call;
             use $crate::instance::Indicators;
-            use $crate::state_machine::Call;
             use $crate::types::*;
             use $crate::ValueType;
             type M = $model;
+            type I = $crate::Instance<M>;
             /// Why the clock and interval functions refuse.
             const NO_CLOCKS: &str = "this FMU has no clocks";
             /// The event indicators fmi3GetFloat64 answers (none without Model Exchange).
@@ -60,7 +62,7 @@ macro_rules! export_fmi3 {
                 fmi3InstantiateModelExchange(name: FmiString, token: FmiString, _resource_path: FmiString,
                     _visible: Boolean, logging_on: Boolean, env: InstanceEnvironment, log: Option<LogMessage>)
                     -> InstancePtr = ffi::instantiate_model_exchange::<M>(name, token, logging_on, env, log);
-                fmi3FreeInstance(c: InstancePtr) -> () = ffi::free_instance::<M>(c);
+                fmi3FreeInstance(c: InstancePtr) -> () = core_ffi::free_instance::<I>(c);
                 fmi3EnterInitializationMode(c: InstancePtr, _tol_defined: Boolean, _tol: f64, start: f64,
                     stop_defined: Boolean, stop: f64) -> Status = ffi::enter_initialization_mode::<M>(c, start, stop_defined, stop);
                 fmi3ExitInitializationMode(c: InstancePtr) -> Status
@@ -136,15 +138,15 @@ macro_rules! export_fmi3 {
                     = ffi::unsupported::<M>(c, "fmi3GetVariableDependencies",
                         "providesPerElementDependencies = false; the modelDescription's ModelStructure lists them");
 
-                fmi3GetFMUState(c: InstancePtr, s: *mut FmuStatePtr) -> Status = ffi::get_fmu_state::<M>(c, s);
-                fmi3SetFMUState(c: InstancePtr, s: FmuStatePtr) -> Status = ffi::set_fmu_state::<M>(c, s);
-                fmi3FreeFMUState(c: InstancePtr, s: *mut FmuStatePtr) -> Status = ffi::free_fmu_state::<M>(c, s);
+                fmi3GetFMUState(c: InstancePtr, s: *mut FmuStatePtr) -> Status = core_ffi::get_fmu_state::<I>(c, s);
+                fmi3SetFMUState(c: InstancePtr, s: FmuStatePtr) -> Status = core_ffi::set_fmu_state::<I>(c, s);
+                fmi3FreeFMUState(c: InstancePtr, s: *mut FmuStatePtr) -> Status = core_ffi::free_fmu_state::<I>(c, s);
                 fmi3SerializedFMUStateSize(c: InstancePtr, s: FmuStatePtr, size: *mut usize) -> Status
-                    = ffi::serialized_size::<M>(c, s, size);
+                    = core_ffi::serialized_size::<I>(c, s, size);
                 fmi3SerializeFMUState(c: InstancePtr, s: FmuStatePtr, bytes: *mut u8, size: usize) -> Status
-                    = ffi::serialize::<M>(c, s, bytes, size);
+                    = core_ffi::serialize::<I>(c, s, bytes, size);
                 fmi3DeserializeFMUState(c: InstancePtr, bytes: *const u8, size: usize, s: *mut FmuStatePtr) -> Status
-                    = ffi::deserialize::<M>(c, bytes, size, s);
+                    = core_ffi::deserialize::<I>(c, bytes, size, s);
 
                 fmi3GetDirectionalDerivative(c: InstancePtr, u: *const ValueReference, nu: usize,
                     k: *const ValueReference, nk: usize, seed: *const f64, ns: usize, out: *mut f64, no: usize) -> Status
@@ -192,13 +194,17 @@ macro_rules! export_fmi3 {
                 [model_exchange] fmi3SetContinuousStates(c: InstancePtr, x: *const f64, n: usize) -> Status
                     = ffi::set_continuous_states::<M>(c, x, n);
                 [model_exchange] fmi3GetContinuousStates(c: InstancePtr, x: *mut f64, n: usize) -> Status
-                    = ffi::with_states::<M, f64>(c, "fmi3GetContinuousStates", (x, n), |i, x| i.get_continuous_states(x));
+                    = ffi::with_states::<M, f64>(c, "fmi3GetContinuousStates", (x, n),
+                        |i, x| i.get_continuous_states(x, "continuousStates"));
                 [model_exchange] fmi3GetContinuousStateDerivatives(c: InstancePtr, dx: *mut f64, n: usize) -> Status
-                    = ffi::with_states::<M, f64>(c, "fmi3GetContinuousStateDerivatives", (dx, n), |i, dx| i.get_derivatives(dx));
+                    = ffi::with_states::<M, f64>(c, "fmi3GetContinuousStateDerivatives", (dx, n),
+                        |i, dx| i.get_derivatives(dx, "derivatives"));
                 [model_exchange] fmi3GetNominalsOfContinuousStates(c: InstancePtr, x: *mut f64, n: usize) -> Status
-                    = ffi::with_states::<M, f64>(c, "fmi3GetNominalsOfContinuousStates", (x, n), |i, x| i.get_nominals(x));
+                    = ffi::with_states::<M, f64>(c, "fmi3GetNominalsOfContinuousStates", (x, n),
+                        |i, x| i.get_nominals(x, "nominals"));
                 [model_exchange] fmi3GetEventIndicators(c: InstancePtr, z: *mut f64, n: usize) -> Status
-                    = ffi::with_states::<M, f64>(c, "fmi3GetEventIndicators", (z, n), |i, z| i.get_event_indicators(z));
+                    = ffi::with_states::<M, f64>(c, "fmi3GetEventIndicators", (z, n),
+                        |i, z| i.get_event_indicators(z, "eventIndicators"));
                 [model_exchange] fmi3GetNumberOfContinuousStates(c: InstancePtr, n: *mut usize) -> Status
                     = ffi::number_of::<M>(c, "fmi3GetNumberOfContinuousStates", n, <M as $crate::ContinuousStates>::STATES.len());
                 [model_exchange] fmi3GetNumberOfEventIndicators(c: InstancePtr, n: *mut usize) -> Status
@@ -234,7 +240,7 @@ macro_rules! fmi3_symbols {
 
 /// The body of one symbol: the table's, unless the line needs Model Exchange and the model
 /// offers Co-Simulation only; then the body is dropped before it is compiled (it would need
-/// [`ContinuousStates`](fmi2::ContinuousStates)) and the call is refused with the reason.
+/// [`ContinuousStates`](fmi_core::ContinuousStates)) and the call is refused with the reason.
 #[doc(hidden)]
 #[macro_export]
 macro_rules! fmi3_body {

@@ -1,11 +1,10 @@
-//! A generic FMI 3.0 layer, Co-Simulation and Model Exchange, beside the fmi2 crate and on
-//! its models: a model implements [`fmi2::Model`] once and both standards run it. What does not
-//! depend on the standard (the values and their checks, the life of an instance and its FMU
-//! state, the handle registry, the log categories) is the fmi2 crate's; this crate adds FMI
-//! 3.0's state machine ([`state_machine`]), its instance and names ([`instance`], and Model
-//! Exchange's functions for models with [continuous states](fmi2::ContinuousStates)), its C API
-//! ([`ffi`], [`export_fmi3!`]) and, for build scripts, the FMI 3.0 modelDescription generated
-//! from the model's one source ([`codegen`], feature `codegen`).
+//! FMI 3.0, Co-Simulation and Model Exchange, on the core (`fmi-core`), beside the fmi2 crate
+//! and knowing nothing of it: a model written once against the core's traits runs under both.
+//! This crate adds only FMI 3.0's C types ([`types`]), its state table ([`state_machine`]),
+//! the functions only FMI 3.0 has and its independent variable ([`instance`], and the event
+//! indicators as variables for models with [continuous states](fmi_core::ContinuousStates)),
+//! its thin C boundary ([`ffi`], [`export_fmi3!`]) and, for build scripts, the FMI 3.0
+//! modelDescription generated from the model's one source ([`codegen`], feature `codegen`).
 
 #[cfg(feature = "codegen")]
 pub mod codegen;
@@ -16,5 +15,9 @@ mod model_exchange;
 pub mod state_machine;
 pub mod types;
 
-pub use fmi2::{ContinuousStates, ValueType};
+pub use fmi_core::{ContinuousStates, ValueType};
 pub use instance::Instance;
+
+/// For the exported symbols, which call the core in the model's crate.
+#[doc(hidden)]
+pub use fmi_core;

@@ -1,150 +1,81 @@
-//! The FMI 3.0 state machine of this layer, kept as data: for every function, the states in
-//! which it may be called and the interfaces it belongs to (FMI 3.0, sections 3.2 and 4.2, for
-//! an FMU without event mode in Co-Simulation, clocks, structural parameters or intermediate
-//! update). Configuration, Reconfiguration, Clock Activation and Intermediate Update Mode are
-//! never entered, so they are not states here.
+//! FMI 3.0's state table, for Co-Simulation and Model Exchange in one: for every group of
+//! functions, the states in which it may be called (FMI 3.0, sections 3.2 and 4.2, for an FMU
+//! without event mode in Co-Simulation, clocks, structural parameters or intermediate update).
+//! Configuration, Reconfiguration, Clock Activation and Intermediate Update Mode are never
+//! entered, and Co-Simulation's Step Mode is the core's [`StepComplete`].
 
-use std::fmt;
+use fmi_core::state_machine::{Call, FmuStateNames, Standard, State::*, States};
 
-/// Which interface an instance was created for (fmi3Instantiate*): fmi2's, as the life of an
-/// instance (and its FMU state) is.
-pub use fmi2::Interface;
+/// The FMI 3.0 standard, as the core sees it.
+pub struct Fmi3;
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum State {
-    Instantiated,
-    InitializationMode,
-    /// Model Exchange only (Co-Simulation without event mode goes straight to Step Mode).
-    EventMode,
-    ContinuousTimeMode,
-    StepMode,
-    Terminated,
-    Error,
-    Fatal,
-}
+/// FMI 3.0 has no stepFailed state.
+const ALL_BUT_FATAL: States = States::ALL_BUT_FATAL.without(States::of(&[StepFailed]));
+/// Where values can be read: everywhere after instantiation, the error state included (the
+/// host may want to see what went wrong).
+const READABLE: States =
+    States::of(&[InitializationMode, EventMode, ContinuousTimeMode, StepComplete, Terminated, Error]);
 
-impl State {
-    const fn bit(self) -> u16 {
-        1 << self as u16
-    }
-}
+impl Standard for Fmi3 {
+    /// Co-Simulation between steps is FMI 3.0's Step Mode.
+    const STEP_COMPLETE: &'static str = "StepMode";
+    /// Not FMI 2.0's tag: bytes an FMI 2.0 instance serialized are refused here, and back.
+    const STATE_TAG: &'static [u8; 8] = b"FMI3STAT";
+    #[rustfmt::skip]
+    const FMU_STATE: FmuStateNames = FmuStateNames {
+        handle: "FMUState", get: "fmi3GetFMUState", set: "fmi3SetFMUState", free: "fmi3FreeFMUState",
+        size: "fmi3SerializedFMUStateSize", serialize: "fmi3SerializeFMUState", deserialize: "fmi3DeserializeFMUState" };
 
-impl fmt::Display for State {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        fmt::Debug::fmt(self, f)
-    }
-}
-
-/// The instance functions of the API, for the table below and for messages.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Call {
-    SetDebugLogging,
-    FreeInstance,
-    EnterInitializationMode,
-    ExitInitializationMode,
-    EnterEventMode,
-    Terminate,
-    Reset,
-    Get,
-    Set,
-    FmuState,
-    Derivatives,
-    /// fmi3GetNumberOf*: constants of the FMU.
-    Count,
-    UpdateDiscreteStates,
-    EnterContinuousTimeMode,
-    CompletedIntegratorStep,
-    SetTime,
-    SetContinuousStates,
-    /// fmi3GetContinuousStates, …Derivatives, …Nominals…, fmi3GetEventIndicators.
-    GetContinuousStates,
-    GetOutputDerivatives,
-    DoStep,
-    EnterStepMode,
-}
-
-const fn mask(states: &[State]) -> u16 {
-    let mut m = 0;
-    let mut i = 0;
-    while i < states.len() {
-        m |= states[i].bit();
-        i += 1;
-    }
-    m
-}
-
-use State::*;
-const ALL_BUT_FATAL: u16 =
-    mask(&[Instantiated, InitializationMode, EventMode, ContinuousTimeMode, StepMode, Terminated, Error]);
-/// Where values can be read: everywhere after instantiation, the error state included (as in
-/// this crate's FMI 2.0 layer: the host may want to see what went wrong).
-const READABLE: u16 = mask(&[InitializationMode, EventMode, ContinuousTimeMode, StepMode, Terminated, Error]);
-
-impl Call {
-    /// The states in which the call is allowed.
-    const fn allowed(self) -> u16 {
-        match self {
+    fn allowed(call: Call) -> States {
+        match call {
             Call::SetDebugLogging | Call::Reset | Call::FmuState | Call::Count => ALL_BUT_FATAL,
-            Call::FreeInstance => ALL_BUT_FATAL | Fatal.bit(),
-            Call::EnterInitializationMode => Instantiated.bit(),
-            Call::ExitInitializationMode => InitializationMode.bit(),
-            Call::EnterEventMode => ContinuousTimeMode.bit(),
-            Call::Terminate => mask(&[EventMode, ContinuousTimeMode, StepMode]),
+            Call::FreeInstance => ALL_BUT_FATAL.and(States::of(&[Fatal])),
+            Call::EnterInitializationMode => States::of(&[Instantiated]),
+            Call::ExitInitializationMode => States::of(&[InitializationMode]),
+            Call::EnterEventMode => States::of(&[ContinuousTimeMode]),
+            Call::Terminate => States::of(&[EventMode, ContinuousTimeMode, StepComplete]),
             Call::Get | Call::Derivatives => READABLE,
             // Which variables may be set in which state is the variable's business (inputs and
             // tunable parameters while running, continuous inputs alone in Continuous-Time Mode).
-            Call::Set => mask(&[Instantiated, InitializationMode, EventMode, ContinuousTimeMode, StepMode]),
-            Call::UpdateDiscreteStates | Call::EnterContinuousTimeMode => EventMode.bit(),
-            Call::CompletedIntegratorStep | Call::SetContinuousStates => ContinuousTimeMode.bit(),
-            Call::SetTime => mask(&[EventMode, ContinuousTimeMode]),
-            Call::GetContinuousStates => mask(&[InitializationMode, EventMode, ContinuousTimeMode, Terminated, Error]),
-            Call::GetOutputDerivatives => mask(&[StepMode, Terminated, Error]),
-            Call::DoStep => StepMode.bit(),
-            // Only after event mode, which Co-Simulation without hasEventMode never enters.
-            Call::EnterStepMode => 0,
-        }
-    }
-
-    /// The interfaces the call belongs to.
-    pub const fn belongs_to(self, interface: Interface) -> bool {
-        match self {
-            Call::EnterEventMode
-            | Call::UpdateDiscreteStates
-            | Call::EnterContinuousTimeMode
-            | Call::CompletedIntegratorStep
-            | Call::SetTime
-            | Call::SetContinuousStates
-            | Call::GetContinuousStates => matches!(interface, Interface::ModelExchange),
-            Call::GetOutputDerivatives | Call::DoStep | Call::EnterStepMode => {
-                matches!(interface, Interface::CoSimulation)
+            Call::Set => States::of(&[Instantiated, InitializationMode, EventMode, ContinuousTimeMode, StepComplete]),
+            Call::UpdateDiscreteStates | Call::EnterContinuousTimeMode => States::of(&[EventMode]),
+            Call::CompletedIntegratorStep | Call::SetContinuousStates => States::of(&[ContinuousTimeMode]),
+            Call::SetTime => States::of(&[EventMode, ContinuousTimeMode]),
+            Call::GetContinuousStates | Call::GetDerivatives | Call::GetEventIndicators | Call::GetNominals => {
+                States::of(&[InitializationMode, EventMode, ContinuousTimeMode, Terminated, Error])
             }
-            _ => true,
+            Call::GetOutputDerivatives => States::of(&[StepComplete, Terminated, Error]),
+            Call::DoStep => States::of(&[StepComplete]),
+            // Only after event mode, which Co-Simulation without hasEventMode never enters.
+            Call::EnterStepMode => States::NONE,
+            // FMI 2.0's alone.
+            Call::SetupExperiment | Call::SetInputDerivatives | Call::CancelStep | Call::GetStatus => States::NONE,
         }
-    }
-
-    pub fn is_allowed_in(self, state: State) -> bool {
-        self.allowed() & state.bit() != 0
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use fmi_core::{Interface, State};
+
+    fn allowed(call: Call, state: State) -> bool {
+        Fmi3::allowed(call).contains(state)
+    }
 
     #[test]
     fn spot_checks_of_the_table() {
-        assert!(Call::DoStep.is_allowed_in(StepMode));
-        assert!(!Call::DoStep.is_allowed_in(InitializationMode));
+        assert!(allowed(Call::DoStep, StepComplete));
+        assert!(!allowed(Call::DoStep, InitializationMode));
         assert!(!Call::DoStep.belongs_to(Interface::ModelExchange));
         assert!(!Call::SetTime.belongs_to(Interface::CoSimulation));
-        assert!(Call::SetContinuousStates.is_allowed_in(ContinuousTimeMode));
-        assert!(!Call::SetContinuousStates.is_allowed_in(EventMode));
-        assert!(!Call::Get.is_allowed_in(Instantiated));
-        assert!(Call::Reset.is_allowed_in(Error) && !Call::Reset.is_allowed_in(Fatal));
-        assert!(Call::FreeInstance.is_allowed_in(Fatal));
-        assert!(!Call::Set.is_allowed_in(Terminated));
-        assert!((0..8).all(|s| !Call::EnterStepMode.is_allowed_in(
-            [Instantiated, InitializationMode, EventMode, ContinuousTimeMode, StepMode, Terminated, Error, Fatal][s]
-        )));
+        assert!(allowed(Call::SetContinuousStates, ContinuousTimeMode));
+        assert!(!allowed(Call::SetContinuousStates, EventMode));
+        assert!(!allowed(Call::Get, Instantiated));
+        assert!(allowed(Call::Reset, Error) && !allowed(Call::Reset, Fatal));
+        assert!(allowed(Call::FreeInstance, Fatal));
+        assert!(!allowed(Call::Set, Terminated));
+        let every = [Instantiated, InitializationMode, EventMode, ContinuousTimeMode, StepComplete, Terminated, Error];
+        assert!(every.into_iter().chain([Fatal]).all(|s| !allowed(Call::EnterStepMode, s)));
     }
 }

@@ -1,9 +1,9 @@
-//! The C types of the FMI 3.0 API (fmi3PlatformTypes.h and fmi3FunctionTypes.h) that differ
-//! from FMI 2.0's. fmi3Status has FMI 2.0's values without Pending, so the fmi2 enum serves.
+//! The C types of the FMI 3.0 API (fmi3PlatformTypes.h and fmi3FunctionTypes.h).
 
 use std::ffi::{c_char, c_void};
 
-pub use fmi2::types::Status;
+/// fmi3Status: the core's five, with the values FMI 3.0 gives them.
+pub use fmi_core::Status;
 
 pub type InstancePtr = *mut c_void;
 pub type InstanceEnvironment = *mut c_void;

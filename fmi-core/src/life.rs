@@ -42,9 +42,8 @@ macro_rules! each_half {
 }
 pub(crate) use each_half;
 
-/// Tags a serialized FMU state of this layer, and its layout version.
-const STATE_MAGIC: &[u8; 8] = b"FMI2CSST";
-/// 2: the phase (and the error flag) decide which half of the model follows; 3: the interface
+/// The layout version of a serialized FMU state (its tag is the standard's,
+/// [`Standard::STATE_TAG`](crate::Standard::STATE_TAG)). 2: the phase (and the error flag) decide which half of the model follows; 3: the interface
 /// and Model Exchange's mode follow the model's bytes.
 const STATE_FORMAT: u32 = 3;
 
@@ -69,8 +68,8 @@ impl<M: Model> Phase<M> {
 }
 
 impl<M: Model> Snapshot<M> {
-    /// Magic, format version, GUID, payload, then a checksum of all of it.
-    pub fn serialize(&self) -> Vec<u8> {
+    /// The standard's tag, format version, GUID, payload, then a checksum of all of it.
+    pub fn serialize(&self, tag: &[u8; 8]) -> Vec<u8> {
         let life = &self.0;
         let mut payload = Writer::default();
         payload.u8(life.phase.code());
@@ -83,7 +82,7 @@ impl<M: Model> Snapshot<M> {
         let continuous_time = matches!(life.phase, Phase::Running { continuous_time: true, .. });
         payload.u8(continuous_time as u8);
         let mut w = Writer::default();
-        w.0.extend_from_slice(STATE_MAGIC);
+        w.0.extend_from_slice(tag);
         w.u32(STATE_FORMAT);
         w.bytes(M::GUID.as_bytes());
         w.bytes(&payload.0);
@@ -92,15 +91,15 @@ impl<M: Model> Snapshot<M> {
         w.0
     }
 
-    pub fn deserialize(bytes: &[u8]) -> ModelResult<Self> {
-        if bytes.len() < STATE_MAGIC.len() + 8 || &bytes[..STATE_MAGIC.len()] != STATE_MAGIC {
+    pub fn deserialize(bytes: &[u8], tag: &[u8; 8]) -> ModelResult<Self> {
+        if bytes.len() < tag.len() + 8 || &bytes[..tag.len()] != tag {
             return Err("the bytes are not a serialized FMU state of this FMU (wrong tag)".into());
         }
         let (body, sum) = bytes.split_at(bytes.len() - 8);
         if checksum(body) != u64::from_le_bytes(sum.try_into().unwrap()) {
             return Err("the serialized FMU state is corrupted or truncated (checksum mismatch)".into());
         }
-        let mut r = Reader::new(&body[STATE_MAGIC.len()..]);
+        let mut r = Reader::new(&body[tag.len()..]);
         let format = r.u32()?;
         if format != STATE_FORMAT {
             return Err(format!("serialized FMU state format {format} is not supported (expected {STATE_FORMAT})"));

@@ -1,7 +1,7 @@
 //! What every FMI standard does with values, whatever its function names: value references
 //! checked against the table, causality, phase, range and finiteness checks, all-or-nothing
-//! setting, and every Real handed out finite. The standards' instances (this crate's and the
-//! fmi3 crate's) wrap these in their state machines and log their errors under their names.
+//! setting, and every Real handed out finite. The instance wraps these in the standard's state
+//! machine and logs their errors under the standard's names.
 
 use super::continuous::ContinuousStates;
 use super::life::{each_half, Life, Phase};
@@ -51,6 +51,13 @@ impl<M: Model> Life<M> {
         self.time = start;
         self.stop_time = stop;
         Ok(())
+    }
+
+    /// Instantiated → Initialization Mode.
+    pub fn enter_initialization(&mut self) {
+        if let Phase::Configuring { initializing, .. } = &mut self.phase {
+            *initializing = true;
+        }
     }
 
     /// The end of initialization: the running half from the configuration, and what the model
@@ -173,6 +180,26 @@ impl<M: Model> Life<M> {
                 set(&mut phase, vr, value)?;
             }
             self.phase = phase;
+        }
+        Ok(())
+    }
+
+    /// First-order time derivatives of Real inputs, for the next step (FMI 2.0 Co-Simulation).
+    pub fn set_input_derivatives(&mut self, vrs: &[u32], orders: &[i32], values: &[f64]) -> ModelResult<()> {
+        for ((&vr, &order), &value) in vrs.iter().zip(orders).zip(values) {
+            let v = variable::<M>(vr, &[ValueType::Real])?;
+            if v.causality != Causality::Input {
+                return Err(format!("{} is not an input", v.name));
+            }
+            if order != 1 {
+                return Err(format!("derivative order {order} of {} is not supported (only 1)", v.name));
+            }
+            if !value.is_finite() {
+                return Err(format!("the derivative of {} = {value} is not finite", v.name));
+            }
+        }
+        for (&vr, &value) in vrs.iter().zip(values) {
+            each_half!(&mut self.phase, m => m.set_input_derivative(vr, value))?;
         }
         Ok(())
     }
