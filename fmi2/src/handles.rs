@@ -5,10 +5,11 @@
 //! FMU (loaded from another library or linked into the same one), or a pointer into the last
 //! bytes before a guard page. None of these may be read, so a handle is looked up here by its
 //! address alone, before anything behind it is touched; only an address registered for that
-//! kind is dereferenced, and then only its first field, the model's tag, is compared before the
-//! rest is used. What remains undetectable is an address that was freed and then handed out
-//! again by this library for the same model and kind: that is then a live handle (as the host's
-//! use of a freed pointer is undefined by the standard).
+//! kind is read, and then only its first eight bytes, the tag, through a raw pointer: a
+//! reference to the value is formed only once the tag says what type it is. What remains
+//! undetectable is an address that was freed and then handed out again by this library for
+//! the same model and kind: that is then a live handle (as the host's use of a freed pointer is
+//! undefined by the standard).
 //!
 //! Every FMI call looks its handle up, from any number of threads, so a lookup takes no lock and
 //! writes nothing: an open-addressing table of atomic words (linear probing, 2¹⁶ slots in static
@@ -152,7 +153,7 @@ pub fn unregister(address: usize, kind: Kind) -> bool {
     })
 }
 
-/// What a handle points to: its model's tag first, at a fixed offset, then the value. A
+/// What a handle points to: its tag in the first eight bytes, then the value. A
 /// standard's layer gives each kind of value its own tag (see [`tag`]), so a handle of one
 /// standard or model is never read as another's.
 #[repr(C)]
@@ -174,7 +175,8 @@ pub fn hand_out<T>(tag: u64, value: T, kind: Kind) -> Option<*mut Tagged<T>> {
 }
 
 /// The value behind `handle` if it is a live handle of `kind` carrying `tag`; nothing behind an
-/// unregistered address is read.
+/// unregistered address is read, and nothing behind a registered one but its tag until the tag
+/// matches.
 ///
 /// # Safety
 /// Every handle registered for `kind` with `tag` must be a `Tagged<T>` made by [`hand_out`].
@@ -182,8 +184,13 @@ pub unsafe fn look_up<'a, T>(handle: *mut std::ffi::c_void, tag: u64, kind: Kind
     if !is_live(handle as usize, kind) {
         return None;
     }
-    let tagged = &mut *handle.cast::<Tagged<T>>();
-    (tagged.tag == tag).then_some(&mut tagged.value)
+    // Every live handle is a `Tagged<_>` of some type, its tag at offset 0 (`repr(C)`): read as
+    // a u64 through the raw pointer, as no reference to a `Tagged<T>` may exist before the tag
+    // says that it is one.
+    if handle.cast::<u64>().read() != tag {
+        return None;
+    }
+    Some(&mut (*handle.cast::<Tagged<T>>()).value)
 }
 
 /// Stores `value` in the handle at `*out`: in the live one already there (FMI's reuse of an FMU
