@@ -92,11 +92,29 @@ impl Simulation {
                 ),
             })?,
         };
+        Ok(Self::with(params, ss, nonlinear, x))
+    }
+
+    /// Resumes at state `x` (as [`Simulation::state`] gave it, checked as
+    /// [`Simulation::set_state`] checks a host's), with both orifices open: what a saved state
+    /// restores, without solving for an equilibrium it would throw away. `describe` words a
+    /// refused parameter.
+    pub fn resume(params: Params, x: &[f64], describe: impl Fn(ParamError) -> String) -> Result<Self, String> {
+        let ss = Self::model(&params, OPEN).map_err(&describe)?;
+        let nonlinear = Self::nonlinear(&params).map_err(&describe)?;
+        let n = ss.states();
+        let mut sim = Self::with(params, ss, nonlinear, DVector::zeros(n));
+        sim.set_state(x)?;
+        Ok(sim)
+    }
+
+    /// A simulation at state `x` of `ss` (and of the nonlinear mode's `nonlinear`).
+    fn with(params: Params, ss: Arc<StateSpace>, nonlinear: Option<Arc<Nonlinear>>, x: DVector<f64>) -> Self {
         let n = x.len();
         let setting = Setting { rf: params.rf, valves: OPEN };
         let mut spaces = Vec::with_capacity(CACHED_SETTINGS);
         spaces.push((setting, ss.clone()));
-        Ok(Simulation {
+        Simulation {
             params,
             valves: OPEN,
             ss,
@@ -108,7 +126,7 @@ impl Simulation {
             work: Work::new(n),
             exact: Vec::with_capacity(CACHED_DISCRETIZATIONS),
             weighting: Vec::with_capacity(CACHED_DISCRETIZATIONS),
-        })
+        }
     }
 
     /// The state space of a parameter set and an orifice setting the chosen integrator can run.

@@ -68,7 +68,11 @@ pub struct Run {
 impl Run {
     /// At static equilibrium for the configuration's parameters and inputs.
     pub fn at_equilibrium(c: &Configuration) -> ModelResult<Run> {
-        let mut sim = Simulation::at_equilibrium(c.params.clone(), &c.inputs).map_err(describe)?;
+        Self::on(Simulation::at_equilibrium(c.params.clone(), &c.inputs).map_err(describe)?, c)
+    }
+
+    /// `sim` run with the configuration's inputs and orifice openings.
+    fn on(mut sim: Simulation, c: &Configuration) -> ModelResult<Run> {
         sim.set_valves(c.valves).map_err(describe)?;
         Ok(Run {
             sim,
@@ -362,11 +366,13 @@ impl Values for Run {
         out.f64(self.sim.next_step_size());
     }
 
+    /// What `serialize` wrote, restored as it was: the state is read, not solved for.
     fn deserialize(input: &mut Reader) -> ModelResult<Self> {
         let configuration = Configuration::read(input)?;
-        let mut run = Run::at_equilibrium(&configuration)?;
         let x = input.f64s()?;
-        run.sim.set_state(&x).map_err(|e| format!("the serialized state: {e}"))?;
+        let sim = Simulation::resume(configuration.params.clone(), &x, describe)
+            .map_err(|e| format!("the serialized state: {e}"))?;
+        let mut run = Run::on(sim, &configuration)?;
         run.sim.set_next_step_size(input.f64()?).map_err(|e| format!("the serialized state: {e}"))?;
         Ok(run)
     }
