@@ -524,8 +524,10 @@ fn a_start_without_equilibrium_blames_its_cause() {
         let StartError::Inputs(reason) = &e else { panic!("q1 = {q1}: {e}") };
         assert!(reason.contains(&format!("q1 = {q1} m")) && !reason.contains("q2"), "{reason}");
     }
+    // The end stops keep the suspension within its travel, so no gas law is broken: the
+    // reason is that Newton's iteration could not balance the forces.
     let e = start(Params::default(), Inputs::new(-0.5, 0.0, 0.0, 0.0));
-    assert!(e.to_string().contains("air spring is extended beyond zero effective area"), "{e}");
+    assert!(e.to_string().contains("the forces could not be balanced"), "{e}");
     // Starved of gas the springs balance no road: P10 is at fault on a twisted one too.
     for q in [Inputs::zeros(), Inputs::new(-0.5, 0.0, 0.0, 0.0)] {
         let e = start(Params { p10: 0.15e6, ..Params::default() }, q);

@@ -496,7 +496,7 @@ fn a_tiny_step_is_taken_by_every_integrator() {
 fn a_nonlinear_start_without_equilibrium_names_its_cause() {
     for (p10, q1, names, not) in [
         (None, -1.0, &["q1 = -1 m", "level road"][..], "P10"),
-        (None, 0.5, &["q1 = 0.5 m", "air spring is extended"][..], "P10"),
+        (None, 0.5, &["q1 = 0.5 m", "the forces could not be balanced"][..], "P10"),
         (Some(0.15e6), 0.0, &["parameter P10 = 150000", "the air spring"][..], "q1"),
     ] {
         let fmu = Fmu::new("nonlinear start");
