@@ -528,9 +528,11 @@ fn a_start_without_equilibrium_blames_its_cause() {
     // reason is that Newton's iteration could not balance the forces.
     let e = start(Params::default(), Inputs::new(-0.5, 0.0, 0.0, 0.0));
     assert!(e.to_string().contains("the forces could not be balanced"), "{e}");
-    // Starved of gas the springs balance no road: P10 is at fault on a twisted one too.
+    // Starved of gas, with bump stops too far away to catch the axle (the default ones hold
+    // every P10 of the range), the springs balance no road: P10 is at fault on a twisted one too.
+    let starved = Params { p10: 0.15e6, bump_clearance_rear: 0.5, ..Params::default() };
     for q in [Inputs::zeros(), Inputs::new(-0.5, 0.0, 0.0, 0.0)] {
-        let e = start(Params { p10: 0.15e6, ..Params::default() }, q);
+        let e = start(starved.clone(), q);
         let StartError::Parameter(p) = &e else { panic!("{e}") };
         assert_eq!(p.name, "p10", "{e}");
         assert!(p.reason.contains("P10_static") && p.reason.contains(": the air spring"), "{e}");

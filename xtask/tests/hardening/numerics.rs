@@ -491,7 +491,7 @@ fn a_tiny_step_is_taken_by_every_integrator() {
 /// With q1 = −1 m before a nonlinear initialization the refusal blamed P10 ("parameter P10 =
 /// 570000 gives the nonlinear model no static equilibrium", K25, issue 23): P10 balances a
 /// level road; the road input does not. The message names the input and the physical reason;
-/// a P10 that balances no road is still blamed on P10.
+/// a P10 that balances no road (with the bump stops out of reach) is still blamed on P10.
 #[test]
 fn a_nonlinear_start_without_equilibrium_names_its_cause() {
     for (p10, q1, names, not) in [
@@ -502,7 +502,8 @@ fn a_nonlinear_start_without_equilibrium_names_its_cause() {
         let fmu = Fmu::new("nonlinear start");
         assert_eq!(fmu.set_integer(&[vr("modelType"), vr("integrator")], &[2, 3]), OK);
         if let Some(p10) = p10 {
-            assert_eq!(fmu.set_real(&[vr("P10")], &[p10]), OK);
+            // The default bump stops hold every P10 of the range: far ones let the gas fail.
+            assert_eq!(fmu.set_real(&[vr("P10"), vr("bump_clearance_rear")], &[p10, 0.5]), OK);
         }
         fmu.enter_initialization();
         assert_eq!(fmu.set_real(&[vr("q1")], &[q1]), OK);
