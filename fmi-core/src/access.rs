@@ -6,7 +6,7 @@
 use super::continuous::ContinuousStates;
 use super::life::{each_half, Life, Phase};
 use super::variables::{Causality, ValueType, Variable};
-use super::{Model, ModelResult, Running, Values};
+use super::{Model, ModelResult, Outcome, Running, Values};
 
 /// Every Real handed to the host with OK is finite: anything else is an error naming it.
 pub fn finite(v: &Variable, what: &str, value: f64) -> ModelResult<f64> {
@@ -67,13 +67,24 @@ impl<M: Model> Life<M> {
             return Err("the model is already running".into());
         };
         let warnings = model.warnings();
-        self.phase = Phase::Running { model: model.start()?, terminated: false, continuous_time: false };
+        self.phase = Phase::Running { model: model.start()?, terminated: false, continuous_time: false, step_failed: false };
         Ok(warnings)
     }
 
     /// A communication step from `t` by `h`: `t` must be the current time and the step must
-    /// end finite and not after the stop time.
-    pub fn do_step(&mut self, t: f64, h: f64) -> ModelResult<()> {
+    /// end finite and not after the stop time. A step the model discards leaves the model and
+    /// the time as they were.
+    pub fn do_step(&mut self, t: f64, h: f64) -> Outcome<()> {
+        self.check_step(t, h)?;
+        let Phase::Running { model, .. } = &mut self.phase else {
+            return Err("the model is not running".into());
+        };
+        model.do_step(h)?;
+        self.time = t + h;
+        Ok(())
+    }
+
+    fn check_step(&self, t: f64, h: f64) -> ModelResult<()> {
         if !(h.is_finite() && h > 0.0) {
             return Err(format!("communicationStepSize = {h} must be finite and positive"));
         }
@@ -86,11 +97,6 @@ impl<M: Model> Life<M> {
         if let Some(stop) = self.stop_time.filter(|&stop| t + h > stop && !same_time(t + h, stop, h)) {
             return Err(format!("a step from {t} by {h} would pass the stop time {stop}"));
         }
-        let Phase::Running { model, .. } = &mut self.phase else {
-            return Err("the model is not running".into());
-        };
-        model.do_step(h)?;
-        self.time = t + h;
         Ok(())
     }
 
@@ -283,11 +289,12 @@ where
         Ok(())
     }
 
-    pub fn set_continuous_states(&mut self, x: &[f64], what: &str) -> ModelResult<()> {
+    /// Not finite is an error of the host; outside the model's domain is the model's to say.
+    pub fn set_continuous_states(&mut self, x: &[f64], what: &str) -> Outcome<()> {
         check_size::<M>(x.len(), what)?;
         if let Some(k) = x.iter().position(|v| !v.is_finite()) {
             let name = M::VARIABLES[M::STATES[k].state as usize].name;
-            return Err(format!("{what}[{k}] ({name}) = {} is not a finite number", x[k]));
+            return Err(format!("{what}[{k}] ({name}) = {} is not a finite number", x[k]).into());
         }
         let Phase::Running { model, .. } = &mut self.phase else {
             return Err("the model is not running".into());

@@ -4,7 +4,7 @@
 //! the standard: each version's layer checks sizes, finiteness and the state machine, then
 //! calls these.
 
-use super::ModelResult;
+use super::{ModelResult, Outcome};
 
 /// One continuous state: its variable, the variable of its derivative and its nominal value,
 /// all from the modelDescription (codegen generates the table in `<Derivatives>` order).
@@ -32,8 +32,10 @@ pub trait ContinuousStates {
     /// The current states.
     fn continuous_states(&mut self, x: &mut [f64]) -> ModelResult<()>;
 
-    /// Replaces the states (the host's integrator moved them); refused values change nothing.
-    fn set_continuous_states(&mut self, x: &[f64]) -> ModelResult<()>;
+    /// Replaces the states (the host's integrator moved them); refused values change nothing,
+    /// and a [`Failure::Discard`](crate::Failure::Discard) says they are outside the model's
+    /// domain (the host's solver may try other ones).
+    fn set_continuous_states(&mut self, x: &[f64]) -> Outcome<()>;
 
     /// dx/dt at the current states, inputs and time.
     fn derivatives(&mut self, dx: &mut [f64]) -> ModelResult<()>;

@@ -9,7 +9,7 @@ use super::life::{Life, Phase, Snapshot};
 use super::logger::Log;
 use super::state_machine::{Call, Interface, Named, Standard, State};
 use super::variables::ValueType;
-use super::{Model, ModelResult, Status};
+use super::{Failure, Model, ModelError, ModelResult, Outcome, Status};
 
 pub struct Instance<M: Model, S: Standard> {
     pub life: Life<M>,
@@ -31,6 +31,7 @@ impl<M: Model, S: Standard> Instance<M, S> {
             (Phase::Configuring { initializing: false, .. }, _) => State::Instantiated,
             (Phase::Configuring { initializing: true, .. }, _) => State::InitializationMode,
             (Phase::Running { terminated: true, .. }, _) => State::Terminated,
+            (Phase::Running { step_failed: true, .. }, _) => State::StepFailed,
             (Phase::Running { .. }, _) if self.life.interface == Interface::CoSimulation => State::StepComplete,
             (Phase::Running { continuous_time: false, .. }, _) => State::EventMode,
             (Phase::Running { continuous_time: true, .. }, _) => State::ContinuousTimeMode,
@@ -58,6 +59,17 @@ impl<M: Model, S: Standard> Instance<M, S> {
         Status::Error
     }
 
+    /// Logs why the current function was discarded and answers Discard: the model is as it
+    /// was before the call, and the instance goes on. What the standards say of it: FMI 3.0.2,
+    /// section 2.2.4 (fmi3Discard: "the FMU is in the same state as before the call. The output
+    /// argument values are undefined, but the computation may continue"); FMI 2.0.4, section
+    /// 2.1.3 (fmi2Discard, for Model Exchange "perform a smaller step size and evaluate the
+    /// model equations again", e.g. "a function is outside of its domain").
+    pub fn discard(&mut self, message: &str) -> Status {
+        self.log.log(Status::Discard, &format!("{}: {message}", self.function));
+        Status::Discard
+    }
+
     /// Logs a warning of the current function.
     pub fn warn(&self, message: &str) {
         self.log.log(Status::Warning, &format!("{}: {message}", self.function));
@@ -66,6 +78,12 @@ impl<M: Model, S: Standard> Instance<M, S> {
     /// Runs `body` if `call` belongs to this interface and the standard's table allows it now;
     /// any refusal becomes Error with a message.
     pub fn run(&mut self, call: Call, body: impl FnOnce(&mut Self) -> ModelResult<Status>) -> Status {
+        self.attempt(call, |i| body(i).map_err(ModelError::from))
+    }
+
+    /// As [`Instance::run`], for a body that may fail recoverably: its failure becomes Discard
+    /// or Error, as its kind says.
+    pub fn attempt(&mut self, call: Call, body: impl FnOnce(&mut Self) -> Outcome<Status>) -> Status {
         if !call.belongs_to(self.life.interface) {
             let interface = self.life.interface;
             return self
@@ -78,7 +96,8 @@ impl<M: Model, S: Standard> Instance<M, S> {
         }
         match body(self) {
             Ok(status) => status,
-            Err(message) => self.fail(&message),
+            Err(ModelError { kind: Failure::Discard, message }) => self.discard(&message),
+            Err(ModelError { kind: Failure::Error, message }) => self.fail(&message),
         }
     }
 

@@ -36,8 +36,55 @@ pub enum Status {
     Fatal = 4,
 }
 
-/// Why a model refused a call; the FMI layer logs it with the function's name.
+/// Why a model refused a call; the FMI layer logs it with the function's name and answers
+/// Error (the instance goes on only after a reset or a restored FMU state).
 pub type ModelResult<T> = Result<T, String>;
+
+/// What the calls that can fail recoverably answer (a step, states a host sets): the failure
+/// says whether the host may go on.
+pub type Outcome<T> = Result<T, ModelError>;
+
+/// A failure, and whether the host can recover from it; a plain refusal (`String`) is an error.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ModelError {
+    pub kind: Failure,
+    pub message: String,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Failure {
+    /// The call asked for a point outside the model's domain (a state no law of the model
+    /// holds at, a step that would reach one); the model is as it was before the call, and the
+    /// host may try another point (a solver's smaller step): the standards' Discard.
+    Discard,
+    /// Anything else: the standards' Error.
+    Error,
+}
+
+impl ModelError {
+    /// Outside the model's domain: `message` says where and why.
+    pub fn discard(message: impl Into<String>) -> Self {
+        ModelError { kind: Failure::Discard, message: message.into() }
+    }
+}
+
+impl std::fmt::Display for ModelError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.message)
+    }
+}
+
+impl From<String> for ModelError {
+    fn from(message: String) -> Self {
+        ModelError { kind: Failure::Error, message }
+    }
+}
+
+impl From<&str> for ModelError {
+    fn from(message: &str) -> Self {
+        message.to_string().into()
+    }
+}
 
 /// What both halves of a model answer: values by value reference, derivatives and their own
 /// serialization. Value references reaching these methods have been checked against
@@ -90,6 +137,7 @@ pub trait Model: Values + 'static {
 
 /// A model during its run: fixed parameters are frozen in it, inputs and tunables still move.
 pub trait Running: Values + 'static {
-    /// Advances the model by h (time itself is kept by the FMI layer).
-    fn do_step(&mut self, h: f64) -> ModelResult<()>;
+    /// Advances the model by h (time itself is kept by the FMI layer). A step it cannot
+    /// complete leaves the model as it was; a [`Failure::Discard`] says a shorter one may do.
+    fn do_step(&mut self, h: f64) -> Outcome<()>;
 }

@@ -11,8 +11,9 @@ use super::{Model, ModelResult, Values};
 pub enum Phase<M: Model> {
     /// Instantiated, or in initialization mode.
     Configuring { model: M, initializing: bool },
-    /// Step complete (Model Exchange: event or continuous-time mode), or terminated.
-    Running { model: M::Running, terminated: bool, continuous_time: bool },
+    /// Step complete (Model Exchange: event or continuous-time mode), or terminated; FMI 2.0's
+    /// stepFailed after a discarded step (the model as it was before it).
+    Running { model: M::Running, terminated: bool, continuous_time: bool, step_failed: bool },
 }
 
 /// Everything of an instance but its logger: what an FMU state saves.
@@ -44,7 +45,8 @@ pub(crate) use each_half;
 
 /// The layout version of a serialized FMU state (its tag is the standard's,
 /// [`Standard::STATE_TAG`](crate::Standard::STATE_TAG)). 2: the phase (and the error flag) decide which half of the model follows; 3: the interface
-/// and Model Exchange's mode follow the model's bytes.
+/// and Model Exchange's mode follow the model's bytes (phase 4, FMI 2.0's stepFailed, reads as
+/// none of this FMU's phases in a library from before it).
 const STATE_FORMAT: u32 = 3;
 
 impl<M: Model> Phase<M> {
@@ -52,16 +54,21 @@ impl<M: Model> Phase<M> {
     fn code(&self) -> u8 {
         match self {
             Phase::Configuring { initializing, .. } => *initializing as u8,
-            Phase::Running { terminated, .. } => 2 + *terminated as u8,
+            Phase::Running { terminated: true, .. } => 3,
+            Phase::Running { step_failed: true, .. } => 4,
+            Phase::Running { .. } => 2,
         }
     }
 
     fn decode(code: u8, model: &mut Reader) -> ModelResult<Self> {
         Ok(match code {
             0 | 1 => Phase::Configuring { model: M::deserialize(model)?, initializing: code == 1 },
-            2 | 3 => {
-                Phase::Running { model: M::Running::deserialize(model)?, terminated: code == 3, continuous_time: false }
-            }
+            2..=4 => Phase::Running {
+                model: M::Running::deserialize(model)?,
+                terminated: code == 3,
+                continuous_time: false,
+                step_failed: code == 4,
+            },
             _ => return Err(format!("the serialized FMU state holds phase {code}, which is none of this FMU's")),
         })
     }
@@ -139,6 +146,9 @@ impl<M: Model> Snapshot<M> {
         };
         let continuous_time = flag(*continuous_time, "a mode flag")?;
         match &mut phase {
+            Phase::Running { step_failed: true, .. } if interface == Interface::ModelExchange => {
+                return Err("the serialized FMU state is a failed Co-Simulation step of a Model Exchange run".into())
+            }
             Phase::Running { continuous_time: ct, terminated: false, .. } if interface == Interface::ModelExchange => {
                 *ct = continuous_time
             }

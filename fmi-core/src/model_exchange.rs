@@ -54,7 +54,7 @@ where
     }
 
     pub fn set_continuous_states(&mut self, x: &[f64], what: &str) -> Status {
-        self.run(Call::SetContinuousStates, |i| i.life.set_continuous_states(x, what).map(|_| Status::Ok))
+        self.attempt(Call::SetContinuousStates, |i| i.life.set_continuous_states(x, what).map(|_| Status::Ok))
     }
 
     pub fn get_continuous_states(&mut self, x: &mut [f64], what: &str) -> Status {

@@ -3,6 +3,7 @@
 //! queries and input derivatives, Model Exchange's event info).
 
 use fmi_core::access::INTEGERS;
+use fmi_core::life::Phase;
 use fmi_core::{Call, Model};
 
 use super::state_machine::Fmi2;
@@ -43,8 +44,20 @@ impl<M: Model> Instance<M> {
         self.run(Call::Set, |i| i.life.set_integers(vrs, values, &INTEGERS).map(|_| Status::Ok))
     }
 
+    /// A step the model cannot complete but a shorter one might (it would leave the model's
+    /// domain) answers fmi2Discard with the model and the time as before the step, and the
+    /// instance is in stepFailed (FMI 2.0.4, section 4.2.2: "the slave computed successfully
+    /// only a subinterval of the communication step", here an empty one; redoing the step is
+    /// fmi2SetFMUstate, then fmi2DoStep with a shorter communicationStepSize). There, section
+    /// 4.2.4's table allows the getters ("retrieved values are usable for debugging only": they
+    /// are those of the step's start), the status queries, the FMU-state functions, fmi2Reset and
+    /// fmi2Terminate, and refuses fmi2DoStep and the setters.
     pub fn do_step(&mut self, t: f64, h: f64) -> Status {
-        self.run(Call::DoStep, |i| i.life.do_step(t, h).map(|_| Status::Ok))
+        let status = self.attempt(Call::DoStep, |i| i.life.do_step(t, h).map(|_| Status::Ok));
+        if let (Status::Discard, Phase::Running { step_failed, .. }) = (status, &mut self.life.phase) {
+            *step_failed = true;
+        }
+        status
     }
 
     /// No asynchronous stepping, so there is never a step to cancel.
@@ -53,6 +66,9 @@ impl<M: Model> Instance<M> {
     }
 
     /// fmi2GetStatus and friends: a step never pends, so only three kinds have an answer.
+    /// fmi2LastSuccessfulTime is "the end time of the last successfully completed
+    /// communication step" (FMI 2.0.4, section 4.2.3): the instance's time, where a discarded
+    /// step left it.
     pub fn last_successful_time(&mut self) -> Result<f64, Status> {
         self.status_query(|i| i.life.time)
     }
@@ -61,6 +77,9 @@ impl<M: Model> Instance<M> {
         self.status_query(|_| Status::Ok)
     }
 
+    /// fmi2Terminated is true "if the slave wants to terminate the simulation" (section 4.2.3):
+    /// never, a discarded step included (the state is the step's start, from which a shorter
+    /// step may go on).
     pub fn terminated_status(&mut self) -> Result<i32, Status> {
         self.status_query(|_| FMI_FALSE)
     }

@@ -17,7 +17,7 @@ pub mod types;
 pub use fmi_core::{access, bytes, continuous, handles, life, variables};
 pub use fmi_core::{Causality, ValueType, Variability, Variable};
 pub use fmi_core::{ContinuousState, ContinuousStates, Interface, Model, ModelResult, Reader, Running, Snapshot};
-pub use fmi_core::{Values, Writer};
+pub use fmi_core::{Failure, ModelError, Outcome, Values, Writer};
 pub use instance::Instance;
 
 /// For the exported symbols, which call the core in the model's crate.

@@ -133,8 +133,11 @@ impl<M: Model> Instance<M> {
         })
     }
 
+    /// A step the model cannot complete but a shorter one might answers fmi3Discard "if the
+    /// FMU is in the same state as before the call" (FMI 3.0.2, fmi3DoStep in section 4.2.1):
+    /// it is, in Step Mode, and lastSuccessfulTime is the step's start.
     pub fn do_step(&mut self, t: f64, h: f64) -> (Status, StepResult) {
-        let status = self.run(Call::DoStep, |i| i.life.do_step(t, h).map(|_| Status::Ok));
+        let status = self.attempt(Call::DoStep, |i| i.life.do_step(t, h).map(|_| Status::Ok));
         (status, StepResult { last_successful_time: self.life.time })
     }
 

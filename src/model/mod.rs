@@ -8,6 +8,7 @@ pub mod elements;
 pub mod exact;
 pub mod nonlinear;
 pub mod params;
+pub mod refusal;
 pub mod rk4;
 pub mod sensors;
 pub mod simulation;
@@ -15,5 +16,6 @@ pub mod state_space;
 pub mod weighting;
 
 pub use params::{Integrator, ModelType, ParamError, Params, Suspension};
+pub use refusal::Refusal;
 pub use simulation::{Simulation, StartError};
 pub use state_space::{Inputs, Valves, OPEN};

@@ -7,6 +7,7 @@ use super::elements::{self, Vector14};
 use super::exact::ExactStep;
 use super::nonlinear::{Nonlinear, EVENTS};
 use super::params::{Integrator, ModelType, ParamError, Params};
+use super::refusal::Refusal;
 use super::rk4::{self, Stages};
 use super::sensors;
 use super::state_space::{Inputs, StateSpace, Valves, WeightingStep, OPEN, SPRUNG};
@@ -104,7 +105,7 @@ impl Simulation {
         let nonlinear = Self::nonlinear(&params).map_err(&describe)?;
         let n = nonlinear.as_ref().map_or(ss.states(), |model| model.states());
         let mut sim = Self::with(params, ss, nonlinear, DVector::zeros(n));
-        sim.set_state(x)?;
+        sim.set_state(x).map_err(|e| format!("{e} (state {})", x.len()))?;
         Ok(sim)
     }
 
@@ -187,16 +188,15 @@ impl Simulation {
     }
 
     /// Replaces the state (a restored FMU state, a probe of the linear map, a host's solver's);
-    /// one outside ±MAX_STATE, or outside the gas laws' validity in the nonlinear mode, is no
-    /// state this model reaches, so it is refused as `step` refuses it.
-    pub fn set_state(&mut self, x: &[f64]) -> Result<(), String> {
+    /// one outside ±MAX_STATE, or outside the gas laws' validity in the nonlinear mode, is
+    /// outside the model's domain, so it is refused as `step` refuses it.
+    pub fn set_state(&mut self, x: &[f64]) -> Result<(), Refusal> {
         if x.len() != self.x.len() {
-            return Err(format!("a state of {} values does not fit a model of {} states", x.len(), self.x.len()));
+            return Err(format!("a state of {} values does not fit a model of {} states", x.len(), self.x.len()).into());
         }
         if let Some((i, v)) = x.iter().enumerate().find(|&(_, &v)| !within_bound(v)) {
-            return Err(format!(
-                "state x[{i}] = {v} is beyond ±{MAX_STATE} (or not finite): not a state of this model"
-            ));
+            let reason = format!("{v} is beyond ±{MAX_STATE} (or not finite): not a state of this model");
+            return Err(Refusal::OutsideDomain { states: vec![i], reason });
         }
         // A host's solver (Model Exchange) may try any state: the gas laws refuse theirs as a step does.
         if let Some(model) = &self.nonlinear {
@@ -267,14 +267,26 @@ impl Simulation {
     /// Advances by h with inputs q(τ) = q0 + τ·slope.
     /// A step that cannot be taken (its discretization overflows, or RK4 would need too many
     /// sub-steps) is refused before the state changes; a state that is no longer finite after
-    /// it (inputs far beyond the linear range) is reported, never returned silently, and the
-    /// state goes back to where it was, so what is read after the error is the last good point.
-    pub fn step(&mut self, h: f64, q0: &Inputs, slope: &Inputs) -> Result<(), String> {
+    /// it (inputs far beyond the linear range) or outside the gas laws is reported, never
+    /// returned silently, and the state (with the next step size) goes back to where it was, so
+    /// what is read after the error is the last good point.
+    pub fn step(&mut self, h: f64, q0: &Inputs, slope: &Inputs) -> Result<(), Refusal> {
+        let next_dt = self.work.next_dt;
+        let result = self.advance(h, q0, slope);
+        if result.is_err() {
+            self.work.next_dt = next_dt;
+        }
+        result
+    }
+
+    fn advance(&mut self, h: f64, q0: &Inputs, slope: &Inputs) -> Result<(), Refusal> {
         // A clone of the handle (no allocation) so that the exact arm may borrow self.
         let handle = self.nonlinear.clone();
         let nonlinear = handle.as_deref();
         match (self.params.integrator, nonlinear) {
-            (Integrator::Exact, Some(_)) => return Err("the exact integrator cannot step the nonlinear model".into()),
+            (Integrator::Exact, Some(_)) => {
+                return Err(Refusal::Other("the exact integrator cannot step the nonlinear model".into()))
+            }
             (Integrator::Exact, None) => {
                 let i = self.discretization(h)?;
                 self.exact[i].1.advance(&mut self.x, &mut self.scratch, q0, slope);
@@ -293,7 +305,7 @@ impl Simulation {
                 };
                 if let Err(e) = result {
                     self.x.copy_from(&self.scratch);
-                    return Err(e);
+                    return Err(Refusal::Other(e));
                 }
             }
             (Integrator::Rk4, _) => {
@@ -322,14 +334,17 @@ impl Simulation {
             }
         }
         let valid = match (within_bounds(self.x.as_slice()), nonlinear) {
-            (false, Some(_)) if self.params.integrator == Integrator::Rk4 => Err(format!(
+            (false, Some(_)) if self.params.integrator == Integrator::Rk4 => Err(Refusal::Other(format!(
                 "the state would leave ±{MAX_STATE}: rk4 at rk4_step = {} s is unstable on this motion (its limit was checked on the linearization at rest, and the gas laws stiffen with the stroke): use integrator = adaptive or a smaller rk4_step",
                 self.params.rk4_step
-            )),
-            (false, _) => Err(format!(
-                "the state would leave ±{MAX_STATE}: the inputs (or their derivatives) are far beyond the model's {}",
-                if nonlinear.is_some() { "range" } else { "linear range" }
-            )),
+            ))),
+            (false, _) => Err(Refusal::OutsideDomain {
+                states: (0..self.x.len()).filter(|&i| !within_bound(self.x[i])).collect(),
+                reason: format!(
+                    "the state would leave ±{MAX_STATE}: the inputs (or their derivatives) are far beyond the model's {}",
+                    if nonlinear.is_some() { "range" } else { "linear range" }
+                ),
+            }),
             (true, Some(model)) => model.check(&self.x),
             (true, None) => Ok(()),
         };

@@ -9,10 +9,12 @@ use super::Configuration;
 use super::{calculated, enumeration, input_index, linear_response, road_velocity_index, set_slope, valve_index};
 use super::{ACCELERATIONS, BODY_CORNER_VELOCITIES, COMPRESSIONS, COMPRESSION_RATES, DOF_LOCALS, INPUTS, MARGINS};
 use super::{PRESSURES, SPRING_FORCES, STATIC_WHEEL_LOADS, WHEEL_LOADS};
-use crate::fmi::{Causality, ModelResult, Reader, Running, Values, Writer};
+use crate::fmi::{Causality, ModelError, ModelResult, Outcome, Reader, Running, Values, Writer};
 use crate::model::nonlinear::EVENTS;
 use crate::model::state_space::is_zero;
-use crate::model::{dof, sensors, Inputs, Simulation, StartError, Valves};
+use crate::model::{dof, sensors, Inputs, Refusal, Simulation, StartError, Valves};
+
+mod state_knowns;
 
 /// The nonlinear mode's chamber temperatures (T1, T2 per rear side: also continuous states)
 /// and the end stops' forces (q1–q4 order).
@@ -108,7 +110,7 @@ impl Run {
     }
 
     /// Replaces the simulation's state; the values of the point are then recomputed.
-    pub(super) fn set_state(&mut self, x: &[f64]) -> ModelResult<()> {
+    pub(super) fn set_state(&mut self, x: &[f64]) -> Result<(), Refusal> {
         self.sim.set_state(x)?;
         self.invalidate();
         Ok(())
@@ -356,9 +358,18 @@ impl Values for Run {
     /// J·dv is the change of the unknowns when the inputs and the states move by dv. The linear
     /// model's from zero (the state's deviation at zero too): exact, not a difference quotient (of
     /// inputs, only the wheel loads and the accelerations of the wheels feed through). The
-    /// nonlinear mode's about the current point, with respect to the inputs (its current
-    /// linearization: a wheel in the air has none).
+    /// nonlinear mode's about the current point (its current linearization: a wheel in the air
+    /// has none), the states' part from its Jacobian ([`state_knowns`]).
     fn directional_derivative(&mut self, unknowns: &[u32], knowns: &[u32], dv_known: &[f64]) -> ModelResult<Vec<f64>> {
+        let seeds: Vec<(usize, f64)> =
+            knowns.iter().zip(dv_known).filter_map(|(&vr, &dv)| Some((state_knowns::state_index(vr)?, dv))).collect();
+        if self.sim.nonlinear_model().is_some() && !seeds.is_empty() {
+            let by_states = self.state_response(unknowns, &seeds)?;
+            let (others, dv): (Vec<u32>, Vec<f64>) =
+                knowns.iter().zip(dv_known).filter(|(&vr, _)| state_knowns::state_index(vr).is_none()).unzip();
+            let by_inputs = self.directional_derivative(unknowns, &others, &dv)?;
+            return Ok(by_states.iter().zip(by_inputs).map(|(a, b)| a + b).collect());
+        }
         let mut probe = self.clone();
         probe.sync_valves()?;
         probe.slopes = Inputs::zeros();
@@ -367,9 +378,6 @@ impl Values for Run {
         linear_response(unknowns, knowns, dv_known, about, |point: &Point| {
             (probe.inputs, probe.road_velocities) = (point.q, point.q_vel);
             if nonlinear {
-                if point.x.iter().any(|&v| v != 0.0) {
-                    return Err("in the nonlinear mode the continuous states are no knowns".into());
-                }
                 probe.invalidate();
             } else {
                 let x = point.deviation(probe.simulation());
@@ -401,7 +409,8 @@ impl Running for Run {
     /// The road velocities, held over the step, act as their elevation equivalents (exact).
     /// An input extrapolated by its derivative is linear over the step, so it stays in its
     /// declared range when its end does; a step that would take it out is refused unchanged.
-    fn do_step(&mut self, h: f64) -> ModelResult<()> {
+    /// A step that would leave the model's domain is discarded with the run as it was.
+    fn do_step(&mut self, h: f64) -> Outcome<()> {
         for (i, &vr) in INPUTS.iter().enumerate() {
             let (v, end) = (&VARIABLES[vr as usize], self.inputs[i] + self.slopes[i] * h);
             if v.range_violation(end).is_some() {
@@ -410,7 +419,8 @@ impl Running for Run {
                     v.name,
                     self.slopes[i],
                     v.expected()
-                ));
+                )
+                .into());
             }
         }
         self.sync_valves()?;
@@ -421,6 +431,14 @@ impl Running for Run {
         let slopes = self.slopes;
         self.invalidate();
         self.slopes = Inputs::zeros();
-        self.sim.step(h, &q, &slopes)
+        self.sim.step(h, &q, &slopes).map_err(|refusal| {
+            self.slopes = slopes;
+            match refusal {
+                Refusal::OutsideDomain { reason, .. } => ModelError::discard(format!(
+                    "{reason}; the state is as before the step (a shorter one may stay inside the model's domain)"
+                )),
+                Refusal::Other(reason) => reason.into(),
+            }
+        })
     }
 }

@@ -8,12 +8,12 @@
 //! nonlinear mode adds its contacts as event indicators.
 
 use super::run::{Run, TEMPERATURES};
-use super::variables::{vr, EVENT_INDICATORS, STATES};
+use super::variables::{vr, EVENT_INDICATORS, STATES, VARIABLES};
 use super::{VehicleCargo, DOF_LOCALS, PRESSURES};
-use crate::fmi::{ContinuousState, ContinuousStates, ModelResult};
+use crate::fmi::{ContinuousState, ContinuousStates, ModelError, ModelResult, Outcome};
 use crate::model::nonlinear::{temperature_state, EVENTS};
 use crate::model::state_space::{pressure_state, PRESSURE_UNIT};
-use crate::model::{dof, Inputs, Simulation};
+use crate::model::{dof, Inputs, Refusal, Simulation};
 use nalgebra::DVector;
 
 pub(super) const STATE_COUNT: usize = STATES.len();
@@ -191,7 +191,8 @@ impl ContinuousStates for Run {
 
     /// With leaf springs the pressures are no states of the simulation, nor are the
     /// temperatures in the linear mode: their values are ignored (they read back as P10, T0).
-    fn set_continuous_states(&mut self, values: &[f64]) -> ModelResult<()> {
+    /// States outside the model's domain are discarded, naming the ones that put them there.
+    fn set_continuous_states(&mut self, values: &[f64]) -> Outcome<()> {
         let sim = self.simulation();
         let mut x = sim.state().clone();
         for (&value, slot) in values.iter().zip(SLOTS) {
@@ -199,7 +200,18 @@ impl ContinuousStates for Run {
                 x[i] = slot.to_simulation(sim, value, true);
             }
         }
-        self.set_state(x.as_slice())
+        match self.set_state(x.as_slice()) {
+            Ok(()) => Ok(()),
+            Err(Refusal::OutsideDomain { states, reason }) => {
+                let sim = self.simulation();
+                let named: Vec<String> = (0..STATE_COUNT)
+                    .filter(|&k| SLOTS[k].index(sim).is_some_and(|i| states.contains(&i)))
+                    .map(|k| format!("continuous state {k} ({}) = {}", VARIABLES[STATES[k].state as usize].name, values[k]))
+                    .collect();
+                Err(ModelError::discard(format!("{}: {reason}; the states are as they were", named.join(", "))))
+            }
+            Err(Refusal::Other(reason)) => Err(reason.into()),
+        }
     }
 
     fn derivatives(&mut self, out: &mut [f64]) -> ModelResult<()> {
@@ -230,7 +242,7 @@ impl ContinuousStates for VehicleCargo {
         self.equilibrium()?.continuous_states(out)
     }
 
-    fn set_continuous_states(&mut self, _: &[f64]) -> ModelResult<()> {
+    fn set_continuous_states(&mut self, _: &[f64]) -> Outcome<()> {
         Err("the continuous states can be set once the model runs, not before".into())
     }
 

@@ -11,7 +11,7 @@ use std::collections::VecDeque;
 
 use crate::control::{Estimator, HalfWave, Params, Sensors, Side, Strategy, Valve};
 use crate::variables::{vr, ValveStrategy, GUID, REAL_PARAMETERS, VARIABLES};
-use fmi2::{Model, ModelResult, Reader, Running, Values, Variable, Writer};
+use fmi2::{Model, ModelResult, Outcome, Reader, Running, Values, Variable, Writer};
 
 /// Each side's inputs (rear-left, rear-right): h, h_vel, body_z_vel.
 pub const INPUTS: [[u32; 3]; 2] =
@@ -331,7 +331,7 @@ impl Values for Control {
 impl Running for Control {
     /// Commits each side's command and sample at the current point, then advances by `dt`. A
     /// step the strategy cannot work with is refused with the state as it was.
-    fn do_step(&mut self, dt: f64) -> ModelResult<()> {
+    fn do_step(&mut self, dt: f64) -> Outcome<()> {
         self.params.check_step(dt)?;
         for (side, sensors) in self.sides.iter_mut().zip(self.sensors) {
             side.step(&self.params, sensors, dt);

@@ -84,7 +84,9 @@ fn running() -> Drive {
 fn refused(m: &mut Drive, h: f64, mentions: &str) -> String {
     let before = bytes(m);
     let q = m.wheels();
-    let message = m.do_step(h).expect_err("the step was taken");
+    let error = m.do_step(h).expect_err("the step was taken");
+    assert_eq!(error.kind, fmi2::Failure::Error, "a refused step of the road is an error");
+    let message = error.message;
     assert!(message.contains(mentions), "{message:?} does not mention {mentions:?}");
     assert_eq!(bytes(m), before, "a refused step of {h} s changed the state");
     assert_eq!(m.wheels(), q);

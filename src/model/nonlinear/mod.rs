@@ -21,6 +21,7 @@ pub mod stops;
 use super::dof::{self, N};
 use super::elements::{self, Matrix14, Vector14};
 use super::params::{ParamError, Params, Suspension};
+use super::refusal::Refusal;
 use super::sensors::static_cushion_compressions;
 use super::state_space::{pressure_state, Inputs, Valves, PRESSURE_UNIT, WEIGHTING_SCALE, WEIGHTING_STATES};
 use super::weighting::Wk;
@@ -339,17 +340,27 @@ impl Nonlinear {
         }
     }
 
-    /// Refuses a state outside the gas laws' validity or with an end stop crushed past its law,
-    /// naming the corner and why.
-    pub fn check(&self, x: &DVector<f64>) -> Result<(), String> {
+    /// Refuses a state outside the gas laws' validity or with an end stop crushed past its law
+    /// (outside the domain), naming the corner, why, and the states that put it there.
+    pub fn check(&self, x: &DVector<f64>) -> Result<(), Refusal> {
         let z = x.fixed_rows::<N>(0);
         for (i, (g, stop)) in self.geometry.iter().zip(&self.stops).enumerate() {
-            stop.check(g.dot(&z)).map_err(|e| format!("{} (corner {})", e, CORNERS[i]))?;
+            let reason = stop.check(g.dot(&z)).map_err(|e| format!("{} (corner {})", e, CORNERS[i]));
+            reason.map_err(|e| Refusal::compression(g.as_slice(), e))?;
         }
-        if let Some(air) = &self.air {
-            for (j, &i) in AIR_CORNERS.iter().enumerate() {
-                let reason = air.check(self.geometry[i].dot(&z), &self.gas(air, x, j));
-                reason.map_err(|e| format!("{} (corner {})", e, CORNERS[i]))?;
+        let Some(air) = &self.air else { return Ok(()) };
+        for (j, &i) in AIR_CORNERS.iter().enumerate() {
+            let (g, gas, (s, t)) = (&self.geometry[i], self.gas(air, x, j), (pressure_state(j), temperature_state(j)));
+            if let Err(e) = air.check(g.dot(&z), &gas) {
+                let reason = format!("{e} (corner {})", CORNERS[i]);
+                // A chamber's own state when its pressure or temperature fails, else the stroke's.
+                let own = [s, s + 1, t, t + 1].into_iter().zip(gas).filter(|&(_, v)| !(v > 0.0));
+                let states: Vec<usize> = own.map(|(k, _)| k).collect();
+                let geometric = air.volume(g.dot(&z)) <= 0.0 || air.area(g.dot(&z)) <= 0.0 || states.is_empty();
+                return Err(match geometric {
+                    true => Refusal::compression(g.as_slice(), reason),
+                    false => Refusal::OutsideDomain { states, reason },
+                });
             }
         }
         Ok(())
@@ -450,7 +461,7 @@ impl Nonlinear {
         for _ in 0..100 {
             if r.amax() <= 1e-12 * scale {
                 residual(&mut x, &z);
-                return self.check(&x).map(|_| x);
+                return self.check(&x).map(|_| x).map_err(String::from);
             }
             let mut jac = Matrix14::zeros();
             for c in 0..N {

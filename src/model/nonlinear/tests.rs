@@ -5,7 +5,7 @@
 use super::*;
 use crate::model::adaptive::{self, Ode, Work};
 use crate::model::state_space::StateSpace;
-use crate::model::{Integrator, ModelType, Simulation, StartError};
+use crate::model::{Integrator, ModelType, Refusal, Simulation, StartError};
 
 fn nonlinear(p: Params) -> Params {
     Params { model_type: ModelType::Nonlinear, integrator: Integrator::Adaptive, ..p }
@@ -410,23 +410,32 @@ fn the_bump_stop_takes_a_stroke_beyond_the_gas_laws() {
 }
 
 /// What the gas laws cannot hold even with the stops, or a stop crushed past its law, is
-/// refused naming the corner and why, and the state stays the last good one.
+/// outside the model's domain: refused naming the corner, why and the states that put it there,
+/// and the state stays the last good one.
 #[test]
 fn a_state_beyond_the_stops_is_refused_naming_the_corner() {
     let mut sim = Simulation::at_equilibrium(nonlinear(Params::default()), &Inputs::zeros()).unwrap();
     let before = sim.state().clone();
+    let refused = |sim: &mut Simulation, x: &DVector<f64>| match sim.set_state(x.as_slice()) {
+        Err(Refusal::OutsideDomain { states, reason }) => (states, reason),
+        other => panic!("{other:?}: expected a state outside the domain"),
+    };
     let mut crushed = before.clone();
     crushed[dof::WHEEL_FR] = 0.08 + stops::MAX_PENETRATION + 0.01;
-    let e = sim.set_state(crushed.as_slice()).unwrap_err();
+    let (states, e) = refused(&mut sim, &crushed);
     assert!(e.contains("end stop is penetrated") && e.contains("(corner fr)"), "{e}");
+    assert!(states.contains(&dof::WHEEL_FR) && !states.contains(&dof::WHEEL_FL), "{states:?}");
     let mut squeezed = before.clone();
     squeezed[dof::WHEEL_RL] = 0.2;
-    let e = sim.set_state(squeezed.as_slice()).unwrap_err();
+    let (states, e) = refused(&mut sim, &squeezed);
     assert!(e.contains("zero volume") && e.contains("(corner rl)"), "{e}");
-    let mut frozen = before;
+    assert!(states.contains(&dof::WHEEL_RL) && states.iter().all(|&i| i < dof::N), "{states:?}");
+    let mut frozen = before.clone();
     frozen[temperature_state(1)] = -400.0;
-    let e = sim.set_state(frozen.as_slice()).unwrap_err();
+    let (states, e) = refused(&mut sim, &frozen);
     assert!(e.contains("temperature is not positive") && e.contains("(corner rr)"), "{e}");
+    assert_eq!(states, [temperature_state(1)]);
+    assert_eq!(sim.state(), &before);
 }
 
 /// Too little gas for the load: the rear sags into its bump stops, which carry what the gas
@@ -492,7 +501,8 @@ fn an_rk4_step_unstable_on_the_motion_is_refused_naming_it() {
     let mut sim = Simulation::at_equilibrium(p, &Inputs::zeros()).unwrap();
     let before = sim.state().clone();
     let e = sim.step(1.0, &Inputs::from_column_slice(&[-1e-4, -1e-4, -1e-4, 6.4e-3]), &Inputs::zeros()).unwrap_err();
-    assert!(e.contains("rk4 at rk4_step = 0.02066 s is unstable"), "{e}");
+    // Not the model's domain but the integrator's stability: a shorter step would not help.
+    assert!(matches!(&e, Refusal::Other(e) if e.contains("rk4 at rk4_step = 0.02066 s is unstable")), "{e}");
     assert_eq!(sim.state(), &before);
 }
 

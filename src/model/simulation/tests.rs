@@ -111,7 +111,8 @@ fn a_step_that_overflows_leaves_the_state_where_it_was() {
         let before = sim.state().clone();
         let slope = Inputs::from_column_slice(&[0.0, -9e307, 0.0, 0.0]);
         let error = sim.step(0.0025, &q, &slope).unwrap_err();
-        assert!(error.contains("far beyond the model's linear range"), "{integrator:?}: {error}");
+        let outside = matches!(&error, Refusal::OutsideDomain { states, .. } if !states.is_empty());
+        assert!(outside && error.to_string().contains("far beyond the model's linear range"), "{integrator:?}: {error}");
         assert_eq!(sim.state(), &before, "{integrator:?}");
     }
 }

@@ -177,7 +177,7 @@ fn a_step_the_frequency_law_cannot_sample_is_refused_and_changes_nothing() {
     let (mut c, _) = run(Strategy::FrequencySelective, &[0.0025; 400]);
     let before = bytes(&c);
     let message = c.do_step(0.2).unwrap_err();
-    assert!(message.contains("take steps of at most 0.14705882352941177 s"), "{message}");
+    assert!(message.message.contains("take steps of at most 0.14705882352941177 s"), "{message}");
     assert_eq!(bytes(&c), before);
     c.do_step(0.1).unwrap();
 }
