@@ -31,6 +31,8 @@ from fmpy.fmi1 import FMICallException
 
 from interfaces import CO_SIMULATION, MODEL_EXCHANGE, REAL, each_interface
 
+DISCARD = 2  # fmi2Discard and fmi3Discard
+
 H = 0.0025
 
 
@@ -49,6 +51,17 @@ def refused(fmu, call, *mentions):
     assert "error" in str(e.value)
     errors = fmu.errors()
     assert any(all(m in e for m in mentions) for e in errors), f"no error naming {mentions} in {errors}"
+
+
+def discarded(fmu, call, *mentions):
+    """call() raises FMICallException with Discard (outside the model's domain: the instance goes
+    on, as it was before the call), and a message of that status names every mention."""
+    fmu.take_log()
+    with pytest.raises(FMICallException) as e:
+        call()
+    assert e.value.status == DISCARD, e.value
+    messages = [m for status, _, m in fmu.take_log() if status == DISCARD]
+    assert any(all(m in x for m in mentions) for x in messages), f"no discard naming {mentions} in {messages}"
 
 
 def real_parameters(fmu):
@@ -113,8 +126,9 @@ def test_bad_steps_are_refused_and_leave_the_outputs(fmu):
 
 @each_interface(MODEL_EXCHANGE, "the host sets time and states in Model Exchange only")
 def test_bad_times_and_states_are_refused_and_leave_the_readings(fmu):
-    """Model Exchange's counterpart of bad steps: a non-finite time, a non-finite or absurd
-    state, and a tunable parameter in continuous-time mode are refused naming what they were."""
+    """Model Exchange's counterpart of bad steps: a non-finite time or state and a tunable
+    parameter in continuous-time mode are refused naming what they were; an absurd state is
+    outside the model's domain, discarded naming it."""
     for case in ("time", "NaN state", "absurd state", "tunable in continuous-time mode"):
         slave = fmu()
         readings = observed(slave, ("output", "local"))
@@ -130,10 +144,14 @@ def test_bad_times_and_states_are_refused_and_leave_the_readings(fmu):
         elif case == "tunable in continuous-time mode":
             refused(slave, lambda: slave.set_real([slave.vr("RF")], [2e6]), slave.function("SetReal"), "RF",
                     "event mode")
-        else:
-            x[k] = math.nan if case == "NaN state" else 1e300
+        elif case == "NaN state":
+            x[k] = math.nan
             refused(slave, lambda: slave.set_continuous_states(x), slave.function("SetContinuousStates"),
-                    *(("cargo1_z_vel", "NaN") if case == "NaN state" else ("not a state of this model",)))
+                    "cargo1_z_vel", "NaN")
+        else:
+            x[k] = 1e300
+            discarded(slave, lambda: slave.set_continuous_states(x), slave.function("SetContinuousStates"),
+                      "(cargo1_z_vel) = 1e300", "not a state of this model")
         assert slave.get_real(readings) == before, case
         slave.reset()
         slave.initialize()

@@ -67,7 +67,8 @@ impl<M: Model> Life<M> {
             return Err("the model is already running".into());
         };
         let warnings = model.warnings();
-        self.phase = Phase::Running { model: model.start()?, terminated: false, continuous_time: false, step_failed: false };
+        self.phase =
+            Phase::Running { model: model.start()?, terminated: false, continuous_time: false, step_failed: false };
         Ok(warnings)
     }
 

@@ -140,17 +140,20 @@ fuzz_target!(|input: Input| {
             let log: Vec<String> = fmu.sink.borrow().messages.iter().map(|m| m.1.clone()).collect();
             let s = fmu.check(s, "fmi2DoStep");
             if s != Status::Ok {
-                // These refusals are right: a parameter set so stiff that the adaptive integrator
-                // would need more than a million steps; in the nonlinear mode a motion that
-                // leaves the gas laws' validity, or that a large rk4_step (stable at rest) cannot
-                // follow. The linear exact and rk4 runs have none of them.
-                let reasons =
-                    ["the adaptive integrator", "the air spring", "an air-spring pressure", "rk4 at rk4_step"];
-                let refusal = log.iter().any(|m| reasons.iter().any(|r| m.contains(r)));
-                assert!(
-                    s == Status::Error && (integrator == 3 || model == 2) && refusal,
-                    "step {k} of {h}: {s:?}, {log:?}"
-                );
+                // These refusals are right: errors for a parameter set so stiff that the adaptive
+                // integrator would need more than a million steps, or a motion of the nonlinear
+                // mode that a large rk4_step (stable at rest) cannot follow; a discard (the state
+                // as before the step) for a motion that leaves the gas laws' validity. The linear
+                // exact and rk4 runs have none of them.
+                let errors = ["the adaptive integrator", "rk4 at rk4_step"];
+                let discards = ["the air spring", "an air-spring pressure", "an end stop"];
+                let said = |reasons: &[&str]| log.iter().any(|m| reasons.iter().any(|r| m.contains(r)));
+                let expected = match s {
+                    Status::Error => said(&errors) && (integrator == 3 || model == 2),
+                    Status::Discard => said(&discards),
+                    _ => false,
+                };
+                assert!(expected, "step {k} of {h}: {s:?}, {log:?}");
                 return None;
             }
             let (s, values) = fmu.get_real(&states);

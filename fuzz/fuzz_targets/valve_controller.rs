@@ -77,7 +77,7 @@ impl Fmu {
         if status == Status::Error && self.errors_logged {
             assert!(sink.errors > 0, "{what} returned fmi2Error without logging why");
         }
-        assert!(status != Status::Fatal && status != Status::Pending, "{what} returned {status:?}");
+        assert!(status != Status::Fatal, "{what} returned {status:?}");
         sink.errors = 0;
         sink.messages.clear();
         drop(sink);

@@ -347,7 +347,9 @@ impl Running for Drive {
     fn do_step(&mut self, h: f64) -> Outcome<()> {
         let end_speed = self.speed + self.acceleration * h;
         if end_speed < 0.0 {
-            return Err(format!("the speed would become {end_speed} m/s during the step: reversing is not supported").into());
+            return Err(
+                format!("the speed would become {end_speed} m/s during the step: reversing is not supported").into()
+            );
         }
         let top = VARIABLES[vr::SPEED as usize].max.unwrap_or(f64::MAX);
         if !(..=top).contains(&end_speed) {

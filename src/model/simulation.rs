@@ -105,7 +105,7 @@ impl Simulation {
         let nonlinear = Self::nonlinear(&params).map_err(&describe)?;
         let n = nonlinear.as_ref().map_or(ss.states(), |model| model.states());
         let mut sim = Self::with(params, ss, nonlinear, DVector::zeros(n));
-        sim.set_state(x).map_err(|e| format!("{e} (state {})", x.len()))?;
+        sim.set_state(x)?;
         Ok(sim)
     }
 

@@ -206,7 +206,9 @@ impl ContinuousStates for Run {
                 let sim = self.simulation();
                 let named: Vec<String> = (0..STATE_COUNT)
                     .filter(|&k| SLOTS[k].index(sim).is_some_and(|i| states.contains(&i)))
-                    .map(|k| format!("continuous state {k} ({}) = {}", VARIABLES[STATES[k].state as usize].name, values[k]))
+                    .map(|k| {
+                        format!("continuous state {k} ({}) = {}", VARIABLES[STATES[k].state as usize].name, values[k])
+                    })
                     .collect();
                 Err(ModelError::discard(format!("{}: {reason}; the states are as they were", named.join(", "))))
             }

@@ -310,7 +310,7 @@ fn the_end_stops_are_event_indicators_and_the_temperatures_states_in_the_nonline
 }
 
 #[test]
-fn a_state_outside_the_gas_laws_is_refused_in_the_nonlinear_mode_and_changes_nothing() {
+fn a_state_outside_the_gas_laws_is_discarded_in_the_nonlinear_mode_and_changes_nothing() {
     let library = library();
     let mut fmu = instance(&library, FmuType::ModelExchange);
     assert_eq!(fmu.set_integer(&[vr("modelType"), vr("integrator")], &[2, 3]), Status::Ok);
@@ -321,10 +321,12 @@ fn a_state_outside_the_gas_laws_is_refused_in_the_nonlinear_mode_and_changes_not
     assert_eq!(fmu.get_continuous_states(&mut before), Status::Ok);
     let mut x = before;
     x[state_index("p1_rl")] = -1.0;
-    assert_eq!(fmu.set_continuous_states(&x), Status::Error);
+    // Outside the model's domain, not an error: the instance goes on (xtask/tests/recoverable.rs).
+    assert_eq!(fmu.set_continuous_states(&x), Status::Discard);
     assert!(fmu.log().iter().any(|r| r.message.contains("pressure is not positive")), "{:#?}", fmu.log());
     assert_eq!(fmu.get_continuous_states(&mut after), Status::Ok);
     assert_eq!(after, before);
+    assert_eq!(fmu.set_continuous_states(&before), Status::Ok);
 }
 
 #[test]

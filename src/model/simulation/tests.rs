@@ -112,7 +112,10 @@ fn a_step_that_overflows_leaves_the_state_where_it_was() {
         let slope = Inputs::from_column_slice(&[0.0, -9e307, 0.0, 0.0]);
         let error = sim.step(0.0025, &q, &slope).unwrap_err();
         let outside = matches!(&error, Refusal::OutsideDomain { states, .. } if !states.is_empty());
-        assert!(outside && error.to_string().contains("far beyond the model's linear range"), "{integrator:?}: {error}");
+        assert!(
+            outside && error.to_string().contains("far beyond the model's linear range"),
+            "{integrator:?}: {error}"
+        );
         assert_eq!(sim.state(), &before, "{integrator:?}");
     }
 }
