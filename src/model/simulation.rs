@@ -15,7 +15,6 @@ use nalgebra::DVector;
 use std::sync::Arc;
 
 mod start;
-use start::no_equilibrium;
 pub use start::StartError;
 
 /// How many discretizations are kept: masters alternate step sizes near input events and the
@@ -75,40 +74,6 @@ pub struct Simulation {
 }
 
 impl Simulation {
-    /// Starts at static equilibrium for the road elevations q, with both orifices open.
-    pub fn at_equilibrium(params: Params, q: &Inputs) -> Result<Self, StartError> {
-        let ss = Self::model(&params, OPEN)?;
-        let nonlinear = Self::nonlinear(&params)?;
-        let linear = ss.equilibrium(q).ok_or_else(|| ParamError {
-            name: "nu",
-            value: params.nu,
-            reason: format!(
-                "with alpha = {} leaves the suspension without static stiffness: no equilibrium",
-                params.alpha
-            ),
-        })?;
-        let x = match &nonlinear {
-            Some(model) => model
-                .equilibrium(q, &linear.fixed_rows::<N>(0).into_owned())
-                .map_err(|reason| no_equilibrium(&params, &ss, model, q, reason))?,
-            None => linear,
-        };
-        Ok(Self::with(params, ss, nonlinear, x))
-    }
-
-    /// Resumes at state `x` (as [`Simulation::state`] gave it, checked as
-    /// [`Simulation::set_state`] checks a host's), with both orifices open: what a saved state
-    /// restores, without solving for an equilibrium it would throw away. `describe` words a
-    /// refused parameter.
-    pub fn resume(params: Params, x: &[f64], describe: impl Fn(ParamError) -> String) -> Result<Self, String> {
-        let ss = Self::model(&params, OPEN).map_err(&describe)?;
-        let nonlinear = Self::nonlinear(&params).map_err(&describe)?;
-        let n = nonlinear.as_ref().map_or(ss.states(), |model| model.states());
-        let mut sim = Self::with(params, ss, nonlinear, DVector::zeros(n));
-        sim.set_state(x)?;
-        Ok(sim)
-    }
-
     /// A simulation at state `x` of `ss` (and of the nonlinear mode's `nonlinear`).
     fn with(params: Params, ss: Arc<StateSpace>, nonlinear: Option<Arc<Nonlinear>>, x: DVector<f64>) -> Self {
         let n = x.len();

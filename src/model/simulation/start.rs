@@ -1,10 +1,50 @@
-//! Why a simulation cannot start, and whom to blame when the nonlinear model does not balance.
+//! How a simulation starts (at equilibrium, or resumed at a saved state), why it cannot, and
+//! whom to blame when the nonlinear model does not balance.
 
 use crate::model::dof::N;
 use crate::model::nonlinear::Nonlinear;
 use crate::model::params::{ParamError, Params};
-use crate::model::state_space::{Inputs, StateSpace};
+use crate::model::state_space::{Inputs, StateSpace, OPEN};
 use std::fmt;
+
+use super::Simulation;
+use nalgebra::DVector;
+
+impl Simulation {
+    /// Starts at static equilibrium for the road elevations q, with both orifices open.
+    pub fn at_equilibrium(params: Params, q: &Inputs) -> Result<Self, StartError> {
+        let ss = Self::model(&params, OPEN)?;
+        let nonlinear = Self::nonlinear(&params)?;
+        let linear = ss.equilibrium(q).ok_or_else(|| ParamError {
+            name: "nu",
+            value: params.nu,
+            reason: format!(
+                "with alpha = {} leaves the suspension without static stiffness: no equilibrium",
+                params.alpha
+            ),
+        })?;
+        let x = match &nonlinear {
+            Some(model) => model
+                .equilibrium(q, &linear.fixed_rows::<N>(0).into_owned())
+                .map_err(|reason| no_equilibrium(&params, &ss, model, q, reason))?,
+            None => linear,
+        };
+        Ok(Self::with(params, ss, nonlinear, x))
+    }
+
+    /// Resumes at state `x` (as [`Simulation::state`] gave it, checked as
+    /// [`Simulation::set_state`] checks a host's), with both orifices open: what a saved state
+    /// restores, without solving for an equilibrium it would throw away. `describe` words a
+    /// refused parameter.
+    pub fn resume(params: Params, x: &[f64], describe: impl Fn(ParamError) -> String) -> Result<Self, String> {
+        let ss = Self::model(&params, OPEN).map_err(&describe)?;
+        let nonlinear = Self::nonlinear(&params).map_err(&describe)?;
+        let n = nonlinear.as_ref().map_or(ss.states(), |model| model.states());
+        let mut sim = Self::with(params, ss, nonlinear, DVector::zeros(n));
+        sim.set_state(x)?;
+        Ok(sim)
+    }
+}
 
 /// Why a simulation cannot start.
 #[derive(Clone, Debug, PartialEq)]
