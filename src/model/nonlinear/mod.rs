@@ -354,7 +354,7 @@ impl Nonlinear {
             if let Err(e) = air.check(g.dot(&z), &gas) {
                 let reason = format!("{e} (corner {})", CORNERS[i]);
                 // A chamber's own state when its pressure or temperature fails, else the stroke's.
-                let own = [s, s + 1, t, t + 1].into_iter().zip(gas).filter(|&(_, v)| !(v > 0.0));
+                let own = [s, s + 1, t, t + 1].into_iter().zip(gas).filter(|&(_, v)| v.is_nan() || v <= 0.0);
                 let states: Vec<usize> = own.map(|(k, _)| k).collect();
                 let geometric = air.volume(g.dot(&z)) <= 0.0 || air.area(g.dot(&z)) <= 0.0 || states.is_empty();
                 return Err(match geometric {
