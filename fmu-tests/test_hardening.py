@@ -151,7 +151,7 @@ def test_bad_times_and_states_are_refused_and_leave_the_readings(fmu):
         else:
             x[k] = 1e300
             discarded(slave, lambda: slave.set_continuous_states(x), slave.function("SetContinuousStates"),
-                      "(cargo1_z_vel) = 1e300", "not a state of this model")
+                      "(cargo1_z_vel) = 1000000", "not a state of this model")
         assert slave.get_real(readings) == before, case
         slave.reset()
         slave.initialize()

@@ -159,8 +159,8 @@ impl Simulation {
         if x.len() != self.x.len() {
             return Err(format!("a state of {} values does not fit a model of {} states", x.len(), self.x.len()).into());
         }
-        if let Some((i, v)) = x.iter().enumerate().find(|&(_, &v)| !within_bound(v)) {
-            let reason = format!("{v} is beyond ±{MAX_STATE} (or not finite): not a state of this model");
+        if let Some(i) = x.iter().position(|&v| !within_bound(v)) {
+            let reason = format!("beyond ±{MAX_STATE} (or not finite): not a state of this model");
             return Err(Refusal::OutsideDomain { states: vec![i], reason });
         }
         // A host's solver (Model Exchange) may try any state: the gas laws refuse theirs as a step does.

@@ -8,6 +8,7 @@ use crate::model::state_space::{Inputs, StateSpace, OPEN};
 use std::fmt;
 
 use super::Simulation;
+use crate::model::refusal::Refusal;
 use nalgebra::DVector;
 
 impl Simulation {
@@ -41,7 +42,10 @@ impl Simulation {
         let nonlinear = Self::nonlinear(&params).map_err(&describe)?;
         let n = nonlinear.as_ref().map_or(ss.states(), |model| model.states());
         let mut sim = Self::with(params, ss, nonlinear, DVector::zeros(n));
-        sim.set_state(x)?;
+        sim.set_state(x).map_err(|e| match e {
+            Refusal::OutsideDomain { states, reason } => format!("x[{}] = {}: {reason}", states[0], x[states[0]]),
+            other => other.to_string(),
+        })?;
         Ok(sim)
     }
 }

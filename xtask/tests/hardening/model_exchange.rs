@@ -8,6 +8,7 @@ use xtask::host::raw::{EventInfo, ModelExchangeApi};
 /// The numbers of continuous states and event indicators the modelDescription declares.
 const NX: usize = vehicle_cargo::package::STATES.len();
 const NZ: usize = vehicle_cargo::package::EVENT_INDICATORS;
+const DISCARD: std::ffi::c_int = 2;
 
 /// The library's Model Exchange table, resolved once from a handle that stays open.
 fn me() -> ModelExchangeApi {
@@ -123,17 +124,19 @@ fn arrays_of_the_wrong_size_are_refused_naming_both_sizes() {
     }
 }
 
+/// Non-finite states are errors of the host; an absurd finite one is outside the model's domain
+/// (Discard: the instance goes on). Neither changes anything.
 #[test]
 fn non_finite_states_and_times_are_refused_and_change_nothing() {
     let me = me();
-    for bad in [f64::NAN, f64::INFINITY, 1e300] {
+    for (bad, expected) in [(f64::NAN, ERROR), (f64::INFINITY, ERROR), (1e300, DISCARD)] {
         let fmu = running(&me, "NaN state");
         let before = states(&me, &fmu);
         let mut x = before.clone();
         x[5] = bad;
         // SAFETY: NX values.
         let status = unsafe { (me.set_continuous_states)(fmu.c, x.as_ptr(), NX) };
-        assert_eq!(status, ERROR, "state {bad} accepted");
+        assert_eq!(status, expected, "state {bad}");
         assert_eq!(states(&me, &fmu), before, "a refused state changed the model");
     }
     let fmu = running(&me, "NaN time");
