@@ -3,10 +3,10 @@
 //! truth of the interface.
 
 fn main() {
-    let sources = fmi2::codegen::Sources {
+    let sources = fmi_codegen::fmi2::Sources {
         model_description: "modelDescription/VehicleCargo.xml",
         documentation: "modelDescription/documentation.html",
     };
-    fmi2::codegen::generate(&sources);
-    fmi3::codegen::generate(&sources);
+    fmi_codegen::fmi2::generate(&sources);
+    fmi_codegen::fmi3::generate(&sources);
 }

@@ -107,7 +107,7 @@
   <VendorAnnotations>
     <!-- The names of the numberOfEventIndicators, in the order fmi2GetEventIndicators returns
          them: FMI 2.0 needs only their number, FMI 3.0 makes each a local Float64 after time
-         (fmi3::codegen, which drops this annotation). FMI 2.0's schema allows a tool one element:
+         (fmi_codegen::fmi3, which drops this annotation). FMI 2.0's schema allows a tool one element:
          they sit in <EventIndicators>. -->
     <Tool name="eventIndicators"><EventIndicators>
       <EventIndicator name="contact_tyre_fl" unit="1" description="The front-left tyre's total load over its static load: 1 at rest, zero where the tyre leaves the road"/>

@@ -2,7 +2,7 @@
 //! documentation page from modelDescription/, the single source of truth of its interface.
 
 fn main() {
-    fmi2::codegen::generate(&fmi2::codegen::Sources {
+    fmi_codegen::fmi2::generate(&fmi_codegen::fmi2::Sources {
         model_description: "modelDescription/ValveController.xml",
         documentation: "modelDescription/documentation.html",
     });

@@ -1,12 +1,9 @@
 //! FMI 2.0, Co-Simulation and Model Exchange, on the core (`fmi-core`): this crate adds only
 //! FMI 2.0's C types ([`types`]), its state table ([`state_machine`]), the functions only FMI
 //! 2.0 has ([`instance`]), its logger callback ([`logger`]), its thin C boundary ([`ffi`],
-//! [`export_fmi2!`]) and, for build scripts, the generator of a model's variable table and
-//! modelDescription from its source ([`codegen`], feature `codegen`). A model is written
-//! against the core's traits, re-exported here.
+//! [`export_fmi2!`]). A model is written against the core's traits, re-exported here; its
+//! variable table and modelDescription come from its source through the fmi-codegen crate.
 
-#[cfg(feature = "codegen")]
-pub mod codegen;
 mod export;
 pub mod ffi;
 pub mod instance;

@@ -3,11 +3,9 @@
 //! This crate adds only FMI 3.0's C types ([`types`]), its state table ([`state_machine`]),
 //! the functions only FMI 3.0 has and its independent variable ([`instance`], and the event
 //! indicators as variables for models with [continuous states](fmi_core::ContinuousStates)),
-//! its thin C boundary ([`ffi`], [`export_fmi3!`]) and, for build scripts, the FMI 3.0
-//! modelDescription generated from the model's one source ([`codegen`], feature `codegen`).
+//! and its thin C boundary ([`ffi`], [`export_fmi3!`]). Its modelDescription is generated from
+//! the model's one source by the fmi-codegen crate.
 
-#[cfg(feature = "codegen")]
-pub mod codegen;
 mod export;
 pub mod ffi;
 pub mod instance;

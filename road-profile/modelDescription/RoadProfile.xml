@@ -1,6 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!--
-  The single source of truth for RoadProfile's variable table. build.rs (fmi2::codegen) reads
+  The single source of truth for RoadProfile's variable table. build.rs (fmi_codegen::fmi2) reads
   this file, generates the Rust table of value references from it, derives the guid attribute
   from the variables and appends the <ModelStructure>; the packed FMU carries the result.
   Value references are dense and equal to each variable's position.

@@ -1,6 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!--
-  The single source of truth for ValveController's variable table. build.rs (fmi2::codegen) reads
+  The single source of truth for ValveController's variable table. build.rs (fmi_codegen::fmi2) reads
   this file, generates the Rust table of value references and the Rust enum of ValveStrategy from
   it, derives the guid attribute from the variables and appends the <ModelStructure> (the outputs'
   dependencies from their directDependencies annotations); the packed FMU carries the result.

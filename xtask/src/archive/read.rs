@@ -106,7 +106,7 @@ mod tests {
         let compiled: Vec<(String, u32)> =
             vehicle_cargo::package::VARIABLES.iter().map(|v| (v.name.to_owned(), v.vr)).collect();
         assert_eq!(table, compiled);
-        let fmi3 = fmi3::codegen::translate(MODEL_DESCRIPTION_XML);
+        let fmi3 = fmi_codegen::fmi3::translate(MODEL_DESCRIPTION_XML);
         let table3 = value_references(&fmi3).unwrap();
         // FMI 2.0's names and references first, then FMI 3.0's own: time, the event indicators.
         assert_eq!(table3[..table.len()], table[..], "the same names and references");

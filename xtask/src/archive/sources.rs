@@ -1,7 +1,7 @@
 //! What each FMU of the workspace is made from: its crate, its modelDescription source, and the
 //! modelDescription.xml and documentation page rendered from them.
 //!
-//! They are rendered here with `fmi2::codegen::render`, exactly as the crate's build.rs renders
+//! They are rendered here with `fmi_codegen::fmi2::render`, exactly as the crate's build.rs renders
 //! them, so the packer needs no compiled-in copy of any FMU crate but VehicleCargo (which xtask
 //! links for its host and tests; linking RoadProfile too would clash on the exported fmi2*
 //! symbols; so would linking ValveController).
@@ -119,15 +119,16 @@ impl FmuCrate {
         let documentation = root.join("modelDescription").join("documentation.html");
         let utf8 = |path: &Path| path.to_str().map(str::to_owned).ok_or(format!("{} is not UTF-8", path.display()));
         let (model_description, documentation) = (utf8(&model_description)?, utf8(&documentation)?);
-        let sources = fmi2::codegen::Sources { model_description: &model_description, documentation: &documentation };
+        let sources =
+            fmi_codegen::fmi2::Sources { model_description: &model_description, documentation: &documentation };
         let version = self.version()?;
         let (guid, model_description, documentation) = match standard {
             Standard::Fmi2 => {
-                let g = fmi2::codegen::render(&sources, &version);
+                let g = fmi_codegen::fmi2::render(&sources, &version);
                 (g.guid, g.model_description, g.documentation)
             }
             Standard::Fmi3 => {
-                let r = fmi3::codegen::render_fmi3(&sources, &version);
+                let r = fmi_codegen::fmi3::render_fmi3(&sources, &version);
                 (r.guid, r.model_description, r.documentation)
             }
         };

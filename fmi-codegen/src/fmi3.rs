@@ -17,7 +17,7 @@ use quick_xml::events::{BytesStart, BytesText, Event};
 use quick_xml::{Reader, Writer, XmlVersion};
 use std::{env, fs, path::Path};
 
-use fmi2::codegen::{render, Sources, EVENT_INDICATORS_TOOL};
+use crate::fmi2::{render, Sources, EVENT_INDICATORS_TOOL};
 
 mod documentation;
 
@@ -373,7 +373,7 @@ pub fn render_fmi3(sources: &Sources, version: &str) -> Rendered {
     Rendered { guid: fmi2.guid, model_description, documentation }
 }
 
-/// For build.rs, after `fmi2::codegen::generate`: writes `fmi3/modelDescription.xml` to OUT_DIR.
+/// For build.rs, after `fmi2::generate`: writes `fmi3/modelDescription.xml` to OUT_DIR.
 pub fn generate(sources: &Sources) {
     let xml = render_fmi3(sources, &env::var("CARGO_PKG_VERSION").unwrap()).model_description;
     let out = Path::new(&env::var("OUT_DIR").unwrap()).join(OUT_SUBDIR);

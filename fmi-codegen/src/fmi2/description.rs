@@ -209,7 +209,7 @@ pub(super) fn parse(xml: &str) -> Description {
 
 pub(super) fn check(d: &Description) {
     let vars = &d.vars;
-    let layer: Vec<&str> = crate::logger::CATEGORIES.to_vec();
+    let layer: Vec<&str> = fmi_core::logger::CATEGORIES.to_vec();
     assert_eq!(
         d.log_categories.iter().map(String::as_str).collect::<Vec<_>>(),
         layer,

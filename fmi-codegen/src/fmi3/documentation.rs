@@ -7,7 +7,7 @@ use quick_xml::events::Event;
 use quick_xml::Reader;
 use std::fmt::Write as _;
 
-use fmi2::codegen::{render_page, Page, Row};
+use crate::fmi2::{render_page, Page, Row};
 
 use super::{attributes, get, Attrs};
 
