@@ -87,7 +87,7 @@ pub unsafe fn instantiate<M: Model>(
     let result = catch_unwind(AssertUnwindSafe(|| {
         let log = Log::new(callbacks, logger, name_text, logging_on != FMI_FALSE);
         log.log(Status::Ok, "instantiated");
-        handles::hand_out(M::TAG, Instance::<M>::new(log, interface), Kind::Component)
+        handles::hand_out(M::TAG, Instance::<M>::new(log, interface))
     }));
     match result {
         Ok(Some(instance)) => instance.cast(),
@@ -125,7 +125,7 @@ pub unsafe fn array_mut<'a, T>(p: *mut T, n: usize, what: &str) -> Result<&'a mu
 }
 
 pub unsafe fn free_instance<M: Model>(c: Component) {
-    let _ = catch_unwind(AssertUnwindSafe(|| handles::take_back::<Instance<M>>(c, M::TAG, Kind::Component)));
+    let _ = catch_unwind(AssertUnwindSafe(|| handles::free_instance::<Instance<M>, Snapshot<M>>(c, M::TAG)));
 }
 
 pub unsafe fn set_debug_logging<M: Model>(c: Component, on: Boolean, n: usize, categories: *const FmiString) -> Status {
@@ -217,14 +217,14 @@ unsafe fn saved<'a, M: Model>(s: FmuStatePtr) -> Result<&'a mut Snapshot<M>, Str
         .ok_or_else(|| "FMUstate is not a live state of this FMU".to_string())
 }
 
-/// Stores `snapshot` in `*out`: in the state already there (FMI's reuse), else in a new one.
-unsafe fn store_state<M: Model>(out: *mut FmuStatePtr, snapshot: Snapshot<M>) -> Result<(), String> {
-    handles::store(out, M::TAG, Kind::FmuState, snapshot, "FMUstate")
+/// Stores `snapshot` in `*out`: in `c`'s state already there (FMI's reuse), else in a new one.
+unsafe fn store_state<M: Model>(c: Component, out: *mut FmuStatePtr, snapshot: Snapshot<M>) -> Result<(), String> {
+    handles::store(out, c, M::TAG, snapshot, "FMUstate")
 }
 
 pub unsafe fn get_fmu_state<M: Model>(c: Component, out: *mut FmuStatePtr) -> Status {
     with::<M>(c, "fmi2GetFMUstate", |i| match i.get_fmu_state() {
-        Ok(snapshot) => match store_state(out, snapshot) {
+        Ok(snapshot) => match store_state(c, out, snapshot) {
             Ok(()) => Status::Ok,
             Err(e) => i.fail("fmi2GetFMUstate", &e),
         },
@@ -246,8 +246,8 @@ pub unsafe fn free_fmu_state<M: Model>(c: Component, state: *mut FmuStatePtr) ->
                 return Err("FMUstate is NULL".into());
             }
             if !(*state).is_null() {
-                if !handles::take_back::<Snapshot<M>>(*state, M::TAG, Kind::FmuState) {
-                    return Err("FMUstate is not a live state of this FMU".into());
+                if !handles::free_state::<Snapshot<M>>(c, *state, M::TAG) {
+                    return Err("FMUstate is not a live state of this instance".into());
                 }
                 *state = ptr::null_mut();
             }
@@ -286,7 +286,7 @@ pub unsafe fn deserialize<M: Model>(c: Component, bytes: *const Byte, size: usiz
     with::<M>(c, "fmi2DeSerializeFMUstate", |i| {
         i.fmu_state_call("fmi2DeSerializeFMUstate", || {
             let bytes = array(bytes.cast::<u8>(), size, "serializedState")?;
-            store_state(out, Snapshot::<M>::deserialize(bytes)?)
+            store_state(c, out, Snapshot::<M>::deserialize(bytes)?)
         })
     })
 }

@@ -1,5 +1,5 @@
 //! The registry of live handles: which addresses are components and FMU states that this
-//! library handed out and has not freed yet.
+//! library handed out and has not freed yet, and which instance made each FMU state.
 //!
 //! An importer may pass any pointer: NULL, a stale one, a block of its own, a handle of another
 //! FMU (loaded from another library or linked into the same one), or a pointer into the last
@@ -12,14 +12,23 @@
 //! undefined by the standard).
 //!
 //! Every FMI call looks its handle up, from any number of threads, so a lookup takes no lock and
-//! writes nothing: an open-addressing table of atomic words (linear probing, 2¹⁶ slots in static
-//! memory, nothing on the heap, so nothing leaks when fmpy unloads the library). Registering and
-//! unregistering (instantiate, free, FMU states) take a mutex and bump a sequence number around
-//! their writes; deletion shifts the probe chain back instead of leaving tombstones, so chains
-//! stay short. A lookup that finds its key is right whatever a writer does meanwhile (a key is
-//! only ever moved by copying it forward first); one that misses while the sequence moved is
-//! repeated under the mutex.
+//! writes nothing: an open-addressing table of atomic words (linear probing, 2¹⁷ slots in static
+//! memory). Registering and unregistering (instantiate, free, FMU states) take a mutex and bump
+//! a sequence number around their writes; deletion shifts the probe chain back instead of
+//! leaving tombstones. A lookup that finds its key is right whatever a writer does meanwhile (a
+//! key is only ever moved by copying it into an earlier slot of its chain first); one that
+//! misses while the sequence moved is repeated under the mutex. At most half the slots are
+//! used (65,536 handles): every probe chain ends at an empty slot, so every loop here ends,
+//! and stays short, full or not.
+//!
+//! An FMU state belongs to the instance that made it: only that instance overwrites or frees
+//! it, and FreeInstance frees the states left, as both standards say it "frees all the
+//! allocated memory and other resources that have been allocated by the functions of the FMU
+//! interface" (FMI 2.0 §2.1.5, FMI 3.0 §2.3.1); any instance of the same model and standard
+//! may restore or serialize a state while it lives.
 
+use std::collections::BTreeSet;
+use std::ffi::c_void;
 use std::sync::atomic::{fence, AtomicU64, AtomicUsize, Ordering};
 use std::sync::{Mutex, PoisonError};
 
@@ -42,130 +51,202 @@ pub const fn tag(guid: &str) -> u64 {
     hash
 }
 
-const SLOTS: usize = 1 << 16;
-const EMPTY: usize = 0;
+/// The process's registry: nothing on the heap while no FMU state lives, so nothing leaks when
+/// fmpy unloads the library.
+static TABLE: Table<{ 1 << 17 }> = Table::new();
 
-static TABLE: [AtomicUsize; SLOTS] = [const { AtomicUsize::new(EMPTY) }; SLOTS];
-/// Odd while a writer changes the table.
-static SEQUENCE: AtomicU64 = AtomicU64::new(0);
-static WRITER: Mutex<()> = Mutex::new(());
+/// Why no handle can be made now.
+const FULL: &str = "too many live instances and FMU states in this process (65,536)";
+
+const EMPTY: usize = 0;
 
 /// The key of an address, or None for one that cannot be a handle (NULL, not 8-aligned).
 fn key(address: usize, kind: Kind) -> Option<usize> {
     (address != 0 && address.is_multiple_of(8)).then_some(address | kind as usize)
 }
 
-fn home(key: usize) -> usize {
-    ((key as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15) >> 48) as usize
+/// A table of live keys (generic in its size so that the tests can fill small ones).
+struct Table<const SLOTS: usize> {
+    slots: [AtomicUsize; SLOTS],
+    /// Odd while a writer changes the slots.
+    sequence: AtomicU64,
+    books: Mutex<Books>,
 }
 
-fn next(slot: usize) -> usize {
-    (slot + 1) % SLOTS
+/// What only writers read, under the table's mutex.
+struct Books {
+    /// Keys in the slots.
+    live: usize,
+    /// (instance, FMU state) addresses: which instance made each live state.
+    states: BTreeSet<(usize, usize)>,
 }
 
-/// Whether `key` is in the table, reading it without a lock.
-fn probe(key: usize) -> bool {
-    let mut slot = home(key);
-    for _ in 0..SLOTS {
-        match TABLE[slot].load(Ordering::Acquire) {
-            k if k == key => return true,
-            EMPTY => return false,
-            _ => slot = next(slot),
+impl<const SLOTS: usize> Table<SLOTS> {
+    /// Live keys at most: half the slots, so that an empty slot ends every chain.
+    const CAPACITY: usize = SLOTS / 2;
+
+    const fn new() -> Self {
+        assert!(SLOTS.is_power_of_two() && SLOTS >= 2);
+        Table {
+            slots: [const { AtomicUsize::new(EMPTY) }; SLOTS],
+            sequence: AtomicU64::new(0),
+            books: Mutex::new(Books { live: 0, states: BTreeSet::new() }),
         }
     }
-    false
-}
 
-/// Whether `address` is a live handle of `kind` (of some model of this library: the caller
-/// compares the tag behind it).
-pub fn is_live(address: usize, kind: Kind) -> bool {
-    let Some(key) = key(address, kind) else { return false };
-    let before = SEQUENCE.load(Ordering::Acquire);
-    if probe(key) {
-        return true;
+    fn home(key: usize) -> usize {
+        ((key as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15) >> (64 - SLOTS.trailing_zeros())) as usize
     }
-    fence(Ordering::Acquire);
-    if before.is_multiple_of(2) && SEQUENCE.load(Ordering::Relaxed) == before {
-        return false;
+
+    fn next(slot: usize) -> usize {
+        (slot + 1) % SLOTS
     }
-    let _writer = WRITER.lock().unwrap_or_else(PoisonError::into_inner);
-    probe(key)
-}
 
-/// Runs `change` as the only writer, with the sequence odd meanwhile.
-fn write<T>(change: impl FnOnce() -> T) -> T {
-    let _writer = WRITER.lock().unwrap_or_else(PoisonError::into_inner);
-    SEQUENCE.fetch_add(1, Ordering::AcqRel);
-    fence(Ordering::Release);
-    let result = change();
-    SEQUENCE.fetch_add(1, Ordering::Release);
-    result
-}
-
-/// Registers a new handle; false when it cannot be (the table is full: 65,536 live handles).
-pub fn register(address: usize, kind: Kind) -> bool {
-    let Some(key) = key(address, kind) else { return false };
-    write(|| {
-        let mut slot = home(key);
-        for _ in 0..SLOTS - 1 {
-            match TABLE[slot].load(Ordering::Relaxed) {
-                k if k == key => return true,
-                EMPTY => {
-                    TABLE[slot].store(key, Ordering::Release);
-                    return true;
-                }
-                _ => slot = next(slot),
+    /// The slot holding `key`, reading without a lock.
+    fn find(&self, key: usize) -> Option<usize> {
+        let mut slot = Self::home(key);
+        for _ in 0..SLOTS {
+            match self.slots[slot].load(Ordering::Acquire) {
+                k if k == key => return Some(slot),
+                EMPTY => return None,
+                _ => slot = Self::next(slot),
             }
         }
-        false
-    })
-}
+        None
+    }
 
-/// Unregisters a live handle; false (and nothing changes) when it is none of this kind.
-pub fn unregister(address: usize, kind: Kind) -> bool {
-    let Some(key) = key(address, kind) else { return false };
-    write(|| {
-        let mut hole = home(key);
-        loop {
-            match TABLE[hole].load(Ordering::Relaxed) {
-                k if k == key => break,
-                EMPTY => return false,
-                _ => hole = next(hole),
-            }
+    /// Whether `address` is a live handle of `kind`.
+    fn is_live(&self, address: usize, kind: Kind) -> bool {
+        let Some(key) = key(address, kind) else { return false };
+        let before = self.sequence.load(Ordering::Acquire);
+        if self.find(key).is_some() {
+            return true;
         }
+        fence(Ordering::Acquire);
+        if before.is_multiple_of(2) && self.sequence.load(Ordering::Relaxed) == before {
+            return false;
+        }
+        let _writer = self.books.lock().unwrap_or_else(PoisonError::into_inner);
+        self.find(key).is_some()
+    }
+
+    /// Runs `change` as the only writer, with the sequence odd meanwhile.
+    fn write<T>(&self, change: impl FnOnce(&mut Books) -> T) -> T {
+        let mut books = self.books.lock().unwrap_or_else(PoisonError::into_inner);
+        self.sequence.fetch_add(1, Ordering::AcqRel);
+        fence(Ordering::Release);
+        let result = change(&mut books);
+        self.sequence.fetch_add(1, Ordering::Release);
+        result
+    }
+
+    /// Registers a new handle (an FMU state with the instance that made it); false when the
+    /// table is full or the address is live already.
+    fn register(&self, address: usize, kind: Kind, owner: Option<usize>) -> bool {
+        let Some(key) = key(address, kind) else { return false };
+        self.write(|books| {
+            if books.live == Self::CAPACITY || self.find(key).is_some() {
+                return false;
+            }
+            let mut slot = Self::home(key);
+            // Ends: fewer keys than slots.
+            while self.slots[slot].load(Ordering::Relaxed) != EMPTY {
+                slot = Self::next(slot);
+            }
+            self.slots[slot].store(key, Ordering::Release);
+            books.live += 1;
+            if let Some(owner) = owner {
+                books.states.insert((owner, address));
+            }
+            true
+        })
+    }
+
+    /// Takes `key` out of the table (the caller writes); false when it is not in it.
+    fn remove(&self, books: &mut Books, key: usize) -> bool {
+        let Some(mut hole) = self.find(key) else { return false };
+        books.live -= 1;
         // Shift the rest of the chain back over the hole (Knuth's algorithm R): each key is
-        // copied into the hole before its old slot is reused, so a reader always finds it.
+        // copied into the hole before its old slot is reused, so a reader always finds it. Ends
+        // at the chain's empty slot, which there always is.
         let mut slot = hole;
         loop {
-            slot = next(slot);
-            let k = TABLE[slot].load(Ordering::Relaxed);
+            slot = Self::next(slot);
+            let k = self.slots[slot].load(Ordering::Relaxed);
             if k == EMPTY {
-                TABLE[hole].store(EMPTY, Ordering::Release);
+                self.slots[hole].store(EMPTY, Ordering::Release);
                 return true;
             }
             // k may fill the hole if its home is not cyclically within (hole, slot].
-            let (from_hole, from_home) = ((slot + SLOTS - hole) % SLOTS, (slot + SLOTS - home(k)) % SLOTS);
+            let (from_hole, from_home) = ((slot + SLOTS - hole) % SLOTS, (slot + SLOTS - Self::home(k)) % SLOTS);
             if from_home >= from_hole {
-                TABLE[hole].store(k, Ordering::Release);
+                self.slots[hole].store(k, Ordering::Release);
                 hole = slot;
             }
         }
-    })
+    }
+
+    /// Unregisters the FMU state at `address` if `owner` made it; false (and nothing changes)
+    /// otherwise.
+    fn unregister_state(&self, owner: usize, address: usize) -> bool {
+        let Some(key) = key(address, Kind::FmuState) else { return false };
+        self.write(|books| {
+            if !books.states.remove(&(owner, address)) {
+                return false;
+            }
+            self.remove(books, key);
+            books.tidy();
+            true
+        })
+    }
+
+    /// Unregisters a live component and every FMU state it made: their addresses, or None (and
+    /// nothing changes) when `address` is no live component.
+    fn unregister_instance(&self, address: usize) -> Option<Vec<usize>> {
+        let key = key(address, Kind::Component)?;
+        self.write(|books| {
+            if !self.remove(books, key) {
+                return None;
+            }
+            let states: Vec<usize> = books.states.range((address, 0)..=(address, usize::MAX)).map(|s| s.1).collect();
+            for &state in &states {
+                books.states.remove(&(address, state));
+                self.remove(books, state | Kind::FmuState as usize);
+            }
+            books.tidy();
+            Some(states)
+        })
+    }
+
+    /// Whether `owner` made the live FMU state at `address`.
+    fn owns(&self, owner: usize, address: usize) -> bool {
+        self.books.lock().unwrap_or_else(PoisonError::into_inner).states.contains(&(owner, address))
+    }
 }
 
-/// What a handle points to: its tag in the first eight bytes, then the value. A
-/// standard's layer gives each kind of value its own tag (see [`tag`]), so a handle of one
-/// standard or model is never read as another's.
+impl Books {
+    /// Drops the set's last node once it is empty (a `BTreeSet` keeps it), so that an unloaded
+    /// library leaves nothing behind.
+    fn tidy(&mut self) {
+        if self.states.is_empty() {
+            self.states = BTreeSet::new();
+        }
+    }
+}
+
+/// What a handle points to: its tag in the first eight bytes, then the value. A standard's
+/// layer gives each kind of value its own tag (see [`tag`]), so a handle of one standard or
+/// model is never read as another's.
 #[repr(C)]
 pub struct Tagged<T> {
     tag: u64,
     pub value: T,
 }
 
-/// Boxes `value` under `tag` and registers it as a live handle; None when the registry is full.
-pub fn hand_out<T>(tag: u64, value: T, kind: Kind) -> Option<*mut Tagged<T>> {
+/// Boxes `value` under `tag` and registers it; None (and it is dropped) when the table is full.
+fn register_box<T>(tag: u64, value: T, kind: Kind, owner: Option<usize>) -> Option<*mut Tagged<T>> {
     let handle = Box::into_raw(Box::new(Tagged { tag, value }));
-    if register(handle as usize, kind) {
+    if TABLE.register(handle as usize, kind, owner) {
         Some(handle)
     } else {
         // SAFETY: made just above, never handed out.
@@ -174,14 +255,20 @@ pub fn hand_out<T>(tag: u64, value: T, kind: Kind) -> Option<*mut Tagged<T>> {
     }
 }
 
+/// Boxes an instance under `tag` and registers it as a live component; None when the registry
+/// is full.
+pub fn hand_out<T>(tag: u64, value: T) -> Option<*mut Tagged<T>> {
+    register_box(tag, value, Kind::Component, None)
+}
+
 /// The value behind `handle` if it is a live handle of `kind` carrying `tag`; nothing behind an
 /// unregistered address is read, and nothing behind a registered one but its tag until the tag
 /// matches.
 ///
 /// # Safety
-/// Every handle registered for `kind` with `tag` must be a `Tagged<T>` made by [`hand_out`].
-pub unsafe fn look_up<'a, T>(handle: *mut std::ffi::c_void, tag: u64, kind: Kind) -> Option<&'a mut T> {
-    if !is_live(handle as usize, kind) {
+/// Every handle registered for `kind` with `tag` must be a `Tagged<T>` made here.
+pub unsafe fn look_up<'a, T>(handle: *mut c_void, tag: u64, kind: Kind) -> Option<&'a mut T> {
+    if !TABLE.is_live(handle as usize, kind) {
         return None;
     }
     // Every live handle is a `Tagged<_>` of some type, its tag at offset 0 (`repr(C)`): read as
@@ -193,39 +280,56 @@ pub unsafe fn look_up<'a, T>(handle: *mut std::ffi::c_void, tag: u64, kind: Kind
     Some(&mut (*handle.cast::<Tagged<T>>()).value)
 }
 
-/// Stores `value` in the handle at `*out`: in the live one already there (FMI's reuse of an FMU
-/// state), else in a new one. `what` is the standard's name of the handle, for the messages.
+/// Stores `value` in the FMU state at `*out`: in the live one `owner` made that is there
+/// already (FMI's reuse), else in a new one of `owner`'s. `what` is the standard's name of the
+/// handle, for the messages.
 ///
 /// # Safety
 /// As for [`look_up`]; `out` is NULL or valid for reads and writes.
 pub unsafe fn store<T>(
-    out: *mut *mut std::ffi::c_void,
+    out: *mut *mut c_void,
+    owner: *mut c_void,
     tag: u64,
-    kind: Kind,
     value: T,
     what: &str,
 ) -> Result<(), String> {
     let out = out.as_mut().ok_or_else(|| format!("{what} is NULL"))?;
     if out.is_null() {
-        let handle =
-            hand_out(tag, value, kind).ok_or("too many live instances and FMU states in this process (65,536)")?;
-        *out = handle.cast();
+        *out = register_box(tag, value, Kind::FmuState, Some(owner as usize)).ok_or(FULL)?.cast();
     } else {
-        *look_up::<T>(*out, tag, kind).ok_or_else(|| format!("{what} is not a live state of this FMU"))? = value;
+        let state = look_up::<T>(*out, tag, Kind::FmuState).filter(|_| TABLE.owns(owner as usize, *out as usize));
+        *state.ok_or_else(|| format!("{what} is not a live state of this instance"))? = value;
     }
     Ok(())
 }
 
-/// Unregisters a live handle (as [`look_up`] finds it) and drops its value; false when it is
-/// none.
+/// Frees the live FMU state `handle` (as [`look_up`] finds it) if `owner` made it; false when
+/// it is none.
 ///
 /// # Safety
 /// As for [`look_up`].
-pub unsafe fn take_back<T>(handle: *mut std::ffi::c_void, tag: u64, kind: Kind) -> bool {
-    if look_up::<T>(handle, tag, kind).is_none() || !unregister(handle as usize, kind) {
+pub unsafe fn free_state<T>(owner: *mut c_void, handle: *mut c_void, tag: u64) -> bool {
+    if look_up::<T>(handle, tag, Kind::FmuState).is_none() || !TABLE.unregister_state(owner as usize, handle as usize) {
         return false;
     }
     drop(Box::from_raw(handle.cast::<Tagged<T>>()));
+    true
+}
+
+/// Frees the live instance `handle` (as [`look_up`] finds it) and every FMU state it made;
+/// false when it is none.
+///
+/// # Safety
+/// As for [`look_up`] with `I`, and every state an instance of `tag` makes is a `Tagged<S>`.
+pub unsafe fn free_instance<I, S>(handle: *mut c_void, tag: u64) -> bool {
+    if look_up::<I>(handle, tag, Kind::Component).is_none() {
+        return false;
+    }
+    let Some(states) = TABLE.unregister_instance(handle as usize) else { return false };
+    drop(Box::from_raw(handle.cast::<Tagged<I>>()));
+    for state in states {
+        drop(Box::from_raw(state as *mut Tagged<S>));
+    }
     true
 }
 
@@ -233,44 +337,98 @@ pub unsafe fn take_back<T>(handle: *mut std::ffi::c_void, tag: u64, kind: Kind) 
 mod tests {
     use super::*;
 
-    #[test]
-    fn only_the_registered_kind_is_live_until_unregistered() {
-        let address = 0x7000_0000_0010;
-        assert!(register(address, Kind::Component));
-        assert!(is_live(address, Kind::Component));
-        assert!(!is_live(address, Kind::FmuState), "a component is no FMU state");
-        assert!(!is_live(address + 8, Kind::Component));
-        assert!(!is_live(address + 2, Kind::Component), "an unaligned pointer is no handle");
-        assert!(!unregister(address, Kind::FmuState));
-        assert!(unregister(address, Kind::Component));
-        assert!(!is_live(address, Kind::Component), "a freed component is stale");
-        assert!(!unregister(address, Kind::Component), "a double free is refused");
-        assert!(!register(0, Kind::Component) && !is_live(0, Kind::Component));
+    /// A table of 16 slots: 8 live keys at most.
+    type Small = Table<16>;
+
+    /// `n` addresses from `base` whose keys of `kind` all have their home in `slot` of a table
+    /// of `SLOTS`.
+    fn colliding_in<const SLOTS: usize>(base: usize, kind: Kind, slot: usize, n: usize) -> Vec<usize> {
+        (0..).map(|i| base + 8 * i).filter(|&a| Table::<SLOTS>::home(a | kind as usize) == slot).take(n).collect()
     }
 
-    /// Keys that share a home slot form one chain: deleting any of them keeps the others
-    /// findable, and the chain leaves the table empty again.
+    fn colliding(base: usize, kind: Kind, slot: usize, n: usize) -> Vec<usize> {
+        colliding_in::<16>(base, kind, slot, n)
+    }
+
+    fn is_empty<const SLOTS: usize>(table: &Table<SLOTS>) -> bool {
+        let books = table.books.lock().unwrap();
+        books.live == 0 && books.states.is_empty() && table.slots.iter().all(|s| s.load(Ordering::Relaxed) == EMPTY)
+    }
+
+    #[test]
+    fn only_the_registered_kind_is_live_until_unregistered() {
+        let table = Small::new();
+        let address = 0x7000_0000_0010;
+        assert!(table.register(address, Kind::Component, None));
+        assert!(table.is_live(address, Kind::Component));
+        assert!(!table.is_live(address, Kind::FmuState), "a component is no FMU state");
+        assert!(!table.is_live(address + 8, Kind::Component));
+        assert!(!table.is_live(address + 2, Kind::Component), "an unaligned pointer is no handle");
+        assert!(!table.register(address, Kind::Component, None), "registered twice");
+        assert!(!table.unregister_state(address, address));
+        assert_eq!(table.unregister_instance(address), Some(vec![]));
+        assert!(!table.is_live(address, Kind::Component), "a freed component is stale");
+        assert_eq!(table.unregister_instance(address), None, "a double free is refused");
+        assert!(!table.register(0, Kind::Component, None) && !table.is_live(0, Kind::Component));
+        assert!(is_empty(&table));
+    }
+
+    /// Keys that share a home slot form one chain (here wrapping round the table's end):
+    /// deleting any of them keeps the others findable, and the chain leaves the table empty.
     #[test]
     fn deleting_from_a_colliding_chain_keeps_every_other_key() {
-        let base = 0x5000_0000_0000;
-        // Addresses whose keys collide in their home slot, found by search.
-        let target = home(base | Kind::FmuState as usize);
-        let colliding: Vec<usize> =
-            (0..).map(|i| base + 8 * i).filter(|&a| home(a | Kind::FmuState as usize) == target).take(6).collect();
-        for &a in &colliding {
-            assert!(register(a, Kind::FmuState));
+        let table = Small::new();
+        let chain = colliding(0x5000_0000_0000, Kind::Component, 14, 6);
+        for &a in &chain {
+            assert!(table.register(a, Kind::Component, None));
         }
-        let mut remaining = colliding.clone();
+        let mut remaining = chain.clone();
         for i in [3, 0, 5, 1, 4, 2] {
-            let gone = colliding[i];
-            assert!(unregister(gone, Kind::FmuState));
-            remaining.retain(|&a| a != gone);
-            assert!(!is_live(gone, Kind::FmuState), "key {i} still live after its removal");
-            for &a in &remaining {
-                assert!(is_live(a, Kind::FmuState), "removing key {i} lost another");
-            }
+            assert!(table.unregister_instance(chain[i]).is_some());
+            remaining.retain(|&a| a != chain[i]);
+            assert!(!table.is_live(chain[i], Kind::Component), "key {i} still live after its removal");
+            assert!(remaining.iter().all(|&a| table.is_live(a, Kind::Component)), "removing key {i} lost another");
         }
-        assert!(colliding.iter().all(|&a| !is_live(a, Kind::FmuState)));
+        assert!(is_empty(&table));
+    }
+
+    /// A full table refuses one more handle; every removal then returns (it used to search
+    /// the table round for an empty slot for ever) and makes room for exactly one.
+    #[test]
+    fn a_full_table_refuses_one_more_and_frees_at_once() {
+        let table = Small::new();
+        let chain = colliding(0x6000_0000_0000, Kind::FmuState, 3, 9);
+        let owner = 0x6100_0000_0000;
+        assert!(table.register(owner, Kind::Component, None));
+        for &a in &chain[..7] {
+            assert!(table.register(a, Kind::FmuState, Some(owner)));
+        }
+        assert!(!table.register(chain[7], Kind::FmuState, Some(owner)), "a ninth key in eight places");
+        assert!(!table.is_live(chain[7], Kind::FmuState) && !table.is_live(chain[8], Kind::FmuState));
+        assert!(table.unregister_state(owner, chain[2]));
+        assert!(table.register(chain[7], Kind::FmuState, Some(owner)));
+        assert!(!table.register(chain[8], Kind::FmuState, Some(owner)));
+        let mut freed = table.unregister_instance(owner).unwrap();
+        freed.sort();
+        let mut made: Vec<usize> = chain[..8].iter().copied().filter(|&a| a != chain[2]).collect();
+        made.sort();
+        assert_eq!(freed, made, "freeing the instance frees exactly its states");
+        assert!(is_empty(&table));
+    }
+
+    /// A state is its instance's: another instance can neither free it nor take it along.
+    #[test]
+    fn a_state_is_freed_by_its_instance_only() {
+        let table = Small::new();
+        let (a, b, state) = (0x7100_0000_0000, 0x7200_0000_0000, 0x7300_0000_0000);
+        assert!(table.register(a, Kind::Component, None) && table.register(b, Kind::Component, None));
+        assert!(table.register(state, Kind::FmuState, Some(a)));
+        assert!(table.owns(a, state) && !table.owns(b, state));
+        assert!(!table.unregister_state(b, state), "freed by another instance");
+        assert_eq!(table.unregister_instance(b), Some(vec![]), "taken along by another instance");
+        assert!(table.is_live(state, Kind::FmuState));
+        assert_eq!(table.unregister_instance(a), Some(vec![state]));
+        assert!(!table.is_live(state, Kind::FmuState) && is_empty(&table));
     }
 
     #[test]

@@ -16,7 +16,7 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::ptr;
 
 use fmi2::ffi::{array, array_mut, text};
-use fmi2::handles::{self, hand_out, look_up, take_back, Kind};
+use fmi2::handles::{self, hand_out, look_up, Kind};
 use fmi2::life::Snapshot;
 use fmi2::logger::{to_c_string, Log, Sink};
 use fmi2::{ContinuousStates, Model, ValueType};
@@ -91,7 +91,7 @@ unsafe fn instantiate<M: Model>(
     let result = catch_unwind(AssertUnwindSafe(|| {
         let log = Log::with_sink(sink(), name_text, logging_on);
         log.log(Status::Ok, "instantiated");
-        hand_out(M::INSTANCE, Instance::<M>::new(log, interface), Kind::Component)
+        hand_out(M::INSTANCE, Instance::<M>::new(log, interface))
     }));
     match result {
         Ok(Some(instance)) => instance.cast(),
@@ -174,7 +174,7 @@ fn same_count(n_values: usize, n_vrs: usize) -> Result<(), String> {
 }
 
 pub unsafe fn free_instance<M: Model>(c: InstancePtr) {
-    let _ = catch_unwind(AssertUnwindSafe(|| take_back::<Instance<M>>(c, M::INSTANCE, Kind::Component)));
+    let _ = catch_unwind(AssertUnwindSafe(|| handles::free_instance::<Instance<M>, Snapshot<M>>(c, M::INSTANCE)));
 }
 
 pub unsafe fn set_debug_logging<M: Model>(
@@ -366,14 +366,14 @@ unsafe fn state<'a, M: Model>(s: FmuStatePtr) -> Result<&'a mut Snapshot<M>, Str
     look_up::<Snapshot<M>>(s, M::STATE, Kind::FmuState).ok_or_else(|| "FMUState is not a live state of this FMU".into())
 }
 
-/// Stores `snapshot` in `*out`: in the state already there (FMI's reuse), else in a new one.
-unsafe fn store_state<M: Model>(out: *mut FmuStatePtr, snapshot: Snapshot<M>) -> Result<(), String> {
-    handles::store(out, M::STATE, Kind::FmuState, snapshot, "FMUState")
+/// Stores `snapshot` in `*out`: in `c`'s state already there (FMI's reuse), else in a new one.
+unsafe fn store_state<M: Model>(c: InstancePtr, out: *mut FmuStatePtr, snapshot: Snapshot<M>) -> Result<(), String> {
+    handles::store(out, c, M::STATE, snapshot, "FMUState")
 }
 
 pub unsafe fn get_fmu_state<M: Model>(c: InstancePtr, out: *mut FmuStatePtr) -> Status {
     with::<M>(c, "fmi3GetFMUState", |i| match i.get_fmu_state() {
-        Ok(snapshot) => match store_state(out, snapshot) {
+        Ok(snapshot) => match store_state(c, out, snapshot) {
             Ok(()) => Status::Ok,
             Err(e) => i.fail("fmi3GetFMUState", &e),
         },
@@ -393,8 +393,8 @@ pub unsafe fn free_fmu_state<M: Model>(c: InstancePtr, s: *mut FmuStatePtr) -> S
         i.fmu_state_call("fmi3FreeFMUState", || {
             let s = s.as_mut().ok_or("FMUState is NULL")?;
             if !s.is_null() {
-                if !take_back::<Snapshot<M>>(*s, M::STATE, Kind::FmuState) {
-                    return Err("FMUState is not a live state of this FMU".into());
+                if !handles::free_state::<Snapshot<M>>(c, *s, M::STATE) {
+                    return Err("FMUState is not a live state of this instance".into());
                 }
                 *s = ptr::null_mut();
             }
@@ -433,7 +433,7 @@ pub unsafe fn deserialize<M: Model>(c: InstancePtr, bytes: *const u8, size: usiz
     with::<M>(c, "fmi3DeserializeFMUState", |i| {
         i.fmu_state_call("fmi3DeserializeFMUState", || {
             let bytes = array(bytes, size, "serializedState")?;
-            store_state(out, Snapshot::<M>::deserialize(bytes)?)
+            store_state(c, out, Snapshot::<M>::deserialize(bytes)?)
         })
     })
 }
