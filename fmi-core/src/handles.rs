@@ -56,7 +56,7 @@ pub const fn tag(guid: &str) -> u64 {
 static TABLE: Table<{ 1 << 17 }> = Table::new();
 
 /// Why no handle can be made now.
-const FULL: &str = "too many live instances and FMU states in this process (65,536)";
+pub const FULL: &str = "too many live instances and FMU states in this process (65,536)";
 
 const EMPTY: usize = 0;
 
