@@ -336,18 +336,15 @@ pub unsafe fn free_instance<I, S>(handle: *mut c_void, tag: u64) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::sync::atomic::AtomicBool;
 
     /// A table of 16 slots: 8 live keys at most.
     type Small = Table<16>;
 
-    /// `n` addresses from `base` whose keys of `kind` all have their home in `slot` of a table
-    /// of `SLOTS`.
-    fn colliding_in<const SLOTS: usize>(base: usize, kind: Kind, slot: usize, n: usize) -> Vec<usize> {
-        (0..).map(|i| base + 8 * i).filter(|&a| Table::<SLOTS>::home(a | kind as usize) == slot).take(n).collect()
-    }
-
+    /// `n` addresses from `base` whose keys of `kind` all have their home in `slot` of a
+    /// [`Small`] table.
     fn colliding(base: usize, kind: Kind, slot: usize, n: usize) -> Vec<usize> {
-        colliding_in::<16>(base, kind, slot, n)
+        (0..).map(|i| base + 8 * i).filter(|&a| Small::home(a | kind as usize) == slot).take(n).collect()
     }
 
     fn is_empty<const SLOTS: usize>(table: &Table<SLOTS>) -> bool {
@@ -429,6 +426,83 @@ mod tests {
         assert!(table.is_live(state, Kind::FmuState));
         assert_eq!(table.unregister_instance(a), Some(vec![state]));
         assert!(!table.is_live(state, Kind::FmuState) && is_empty(&table));
+    }
+
+    /// Writers free and re-register the keys of one colliding chain (wrapping round the
+    /// table's end), so every removal shifts the keys behind it back, while readers look every
+    /// key up. A key live for a reader's whole lookup (its generation even and unchanged
+    /// across it) must be found. The bare probe (`find` without the sequence check) misses
+    /// such keys while a shift moves them past it: the readers count those misses to show that
+    /// the threads raced, and go on until they have seen enough of them.
+    #[test]
+    fn lookups_find_every_live_key_while_other_threads_shift_its_chain() {
+        const WRITERS: usize = 2;
+        const READERS: usize = 2;
+        const KEYS_EACH: usize = 3;
+        /// Bare-probe misses to see before the readers stop: the race was run that often.
+        const RACES: u64 = 100;
+        /// Lookups per reader at most, should the threads not race.
+        const LOOKUPS: u64 = 20_000_000;
+        let table = Small::new();
+        let chain = colliding(0x4000_0000_0000, Kind::Component, 14, WRITERS * KEYS_EACH + 1);
+        let (keys, ghost) = chain.split_at(WRITERS * KEYS_EACH);
+        // Even while its key is live: bumped after the key's registration and before its removal.
+        let generations: Vec<AtomicU64> = keys.iter().map(|_| AtomicU64::new(1)).collect();
+        let (done, bare_misses, misses) = (AtomicBool::new(false), AtomicU64::new(0), AtomicU64::new(0));
+        std::thread::scope(|s| {
+            for w in 0..WRITERS {
+                let (table, keys, generations, done) = (&table, keys, &generations, &done);
+                s.spawn(move || {
+                    let mine = w * KEYS_EACH..(w + 1) * KEYS_EACH;
+                    for i in mine.clone() {
+                        assert!(table.register(keys[i], Kind::Component, None));
+                        generations[i].fetch_add(1, Ordering::Release);
+                    }
+                    for i in mine.cycle() {
+                        if done.load(Ordering::Relaxed) {
+                            break;
+                        }
+                        generations[i].fetch_add(1, Ordering::Release);
+                        assert!(table.unregister_instance(keys[i]).is_some(), "key {i} was not live");
+                        assert!(!table.is_live(keys[i], Kind::Component), "key {i} live after its removal");
+                        assert!(table.register(keys[i], Kind::Component, None), "key {i} not registered");
+                        generations[i].fetch_add(1, Ordering::Release);
+                    }
+                });
+            }
+            let readers: Vec<_> = (0..READERS)
+                .map(|_| {
+                    let (table, keys, generations) = (&table, keys, &generations);
+                    let (bare_misses, misses) = (&bare_misses, &misses);
+                    s.spawn(move || {
+                        for i in (0..keys.len()).cycle().take(LOOKUPS as usize) {
+                            if bare_misses.load(Ordering::Relaxed) >= RACES {
+                                break;
+                            }
+                            let before = generations[i].load(Ordering::Acquire);
+                            let bare = table.find(keys[i] | Kind::Component as usize).is_some();
+                            let found = table.is_live(keys[i], Kind::Component);
+                            if before % 2 == 0 && generations[i].load(Ordering::Acquire) == before {
+                                bare_misses.fetch_add(u64::from(!bare), Ordering::Relaxed);
+                                misses.fetch_add(u64::from(!found), Ordering::Relaxed);
+                            }
+                            assert!(!table.is_live(ghost[0], Kind::Component), "a key never registered is live");
+                        }
+                    })
+                })
+                .collect();
+            for reader in readers {
+                reader.join().unwrap();
+            }
+            done.store(true, Ordering::Relaxed);
+        });
+        let (bare_misses, misses) = (bare_misses.into_inner(), misses.into_inner());
+        assert_eq!(misses, 0, "is_live missed a key live throughout the lookup ({bare_misses} bare misses)");
+        assert!(bare_misses > 0, "the bare probe never missed a live key: the threads did not race");
+        for &key in keys {
+            assert!(table.unregister_instance(key).is_some());
+        }
+        assert!(is_empty(&table));
     }
 
     #[test]
