@@ -129,6 +129,29 @@ fn fmi3_a_full_table_refuses_the_next_state_and_free_instance_returns() {
     assert_eq!((states.len(), refused != OK), (HANDLES - 1, true), "fmi3FreeInstance left states behind");
 }
 
+/// 65,536 live instances (of both standards) fill the table: the next is refused with the
+/// reason, and fmi2FreeInstance / fmi3FreeInstance then return at once (they used to spin for
+/// ever) and each make room for one more.
+#[test]
+fn a_table_full_of_instances_refuses_one_more_and_every_free_instance_returns() {
+    let _turn = turn();
+    let (fmi2, fmi3) = apis();
+    let mut fmi2s: Vec<RawFmu> = (0..HANDLES / 2).map(|_| RawFmu::of_type(fmi2, "filler", GUID, 1)).collect();
+    let mut fmi3s: Vec<RawFmu3> = (0..HANDLES / 2)
+        .map(|n| RawFmu3::co_simulation(fmi3, c"filler", &token(), false).unwrap_or_else(|log| panic!("{n}: {log:?}")))
+        .collect();
+    assert_no_instance_fits(fmi2, fmi3);
+    fmi2s.pop();
+    fmi2s.push(RawFmu::of_type(fmi2, "again", GUID, 1));
+    fmi3s.pop();
+    fmi3s.push(RawFmu3::co_simulation(fmi3, c"again", &token(), false).unwrap_or_else(|log| panic!("{log:?}")));
+    assert_no_instance_fits(fmi2, fmi3);
+    drop((fmi2s, fmi3s));
+    let fmu = RawFmu::of_type(fmi2, "after", GUID, 1);
+    let (states, refused) = fill(|out| unsafe { (fmi2.get_fmu_state)(fmu.c, out) });
+    assert_eq!((states.len(), refused != OK), (HANDLES - 1, true), "FreeInstance left instances behind");
+}
+
 /// A host that leaves its FMU states to FreeInstance (as the standards let it: FreeInstance
 /// frees all memory the FMU allocated for the instance): more cycles than the table holds,
 /// each with fmi2OK / fmi3OK.
