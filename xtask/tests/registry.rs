@@ -1,9 +1,9 @@
 //! The registry of live handles at its limit, through the real debug cdylib, in a test binary of
 //! its own (a full table refuses every other instance of the process). 65,536 live handles (an
 //! instance and 65,535 FMU states, or 65,536 instances) refuse the next handle with a message,
-//! and every free then returns at once; FreeInstance frees the instance's FMU states, so a host that leaves
-//! them to it can instantiate, save and free for ever. Every test fills the one table, so they
-//! take turns. Counts, not time: a hang is a test that never ends.
+//! and every free then returns at once; FreeInstance frees the instance's FMU states, so a host
+//! that leaves them to it can instantiate, save and free for ever. Every test fills the one
+//! table, so they take turns. Counts, not time: a hang is a test that never ends.
 
 #[path = "common/mod.rs"]
 mod common;
