@@ -152,6 +152,30 @@ fn a_table_full_of_instances_refuses_one_more_and_every_free_instance_returns() 
     assert_eq!((states.len(), refused != OK), (HANDLES - 1, true), "FreeInstance left instances behind");
 }
 
+/// A state is its instance's: another instance of the model may restore it, but neither free
+/// it nor save into it; FreeInstance of that other instance leaves it live.
+#[test]
+fn only_the_instance_that_made_a_state_frees_it_or_saves_into_it() {
+    let _turn = turn();
+    let (fmi2, _) = apis();
+    let (maker, other) = (RawFmu::of_type(fmi2, "maker", GUID, 1), RawFmu::of_type(fmi2, "other", GUID, 1));
+    let mut state: State = ptr::null_mut();
+    // SAFETY (every call below): live components, a state `maker` made or NULL.
+    unsafe {
+        assert_eq!((fmi2.get_fmu_state)(maker.c, &mut state), OK);
+        assert_eq!((fmi2.set_fmu_state)(other.c, state), OK, "{:?}", other.log());
+        other.assert_refused((fmi2.free_fmu_state)(other.c, &mut state), &["fmi2FreeFMUstate", "of this instance"]);
+        assert!(!state.is_null(), "a refused free cleared the pointer");
+        let kept = state;
+        other.assert_refused((fmi2.get_fmu_state)(other.c, &mut state), &["fmi2GetFMUstate", "of this instance"]);
+        assert_eq!(state, kept, "a refused save replaced the state");
+        drop(other);
+        assert_eq!((fmi2.set_fmu_state)(maker.c, state), OK, "another's FreeInstance took the state");
+        assert_eq!((fmi2.free_fmu_state)(maker.c, &mut state), OK);
+        assert!(state.is_null());
+    }
+}
+
 /// A host that leaves its FMU states to FreeInstance (as the standards let it: FreeInstance
 /// frees all memory the FMU allocated for the instance): more cycles than the table holds,
 /// each with fmi2OK / fmi3OK.
