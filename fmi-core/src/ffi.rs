@@ -88,8 +88,8 @@ pub fn instantiate<I: Shell>(log: Log, interface: Interface) -> Result<*mut c_vo
     }
 }
 
-/// Frees the instance behind `c` and the FMU states it made (FreeInstance frees all the FMU
-/// allocated for the instance).
+/// Frees the instance behind `c` and the FMU states it made (FreeInstance frees all the memory
+/// the FMU allocated for the instance).
 pub unsafe fn free_instance<I: Shell>(c: *mut c_void) {
     let _ = catch_unwind(AssertUnwindSafe(|| handles::free_instance::<I, Snapshot<I::Model>>(c, I::TAG)));
 }
