@@ -172,7 +172,7 @@ def test_fmi3_description_declares_the_fmi2_states_and_nominals(md3, model_descr
     assert md3.modelExchange is not None and md3.modelExchange.modelIdentifier == "VehicleCargo"
     states2 = [(d.variable.name, d.variable.derivative.name) for d in model_description.derivatives]
     states3 = [(d.variable.name, d.variable.derivative.name) for d in md3.derivatives]
-    assert states3 == states2 and len(states3) == 40
+    assert states3 == states2 and len(states3) == 44
     nominals = {d.variable.derivative.name: float(d.variable.derivative.nominal) for d in md3.derivatives}
     assert nominals["p1_rl"] == 1e5 and nominals["body_z"] == 1e-2
 

@@ -41,7 +41,7 @@ def model_exchange_cycle(new_model, name):
     fmu.exitInitializationMode()
     fmu.newDiscreteStates()
     fmu.enterContinuousTimeMode()
-    nx = 40
+    nx = 44
     x, dx = (c_double * nx)(), (c_double * nx)()
     fmu.getContinuousStates(x, nx)
     fmu.getDerivatives(dx, nx)

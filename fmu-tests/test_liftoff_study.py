@@ -47,9 +47,11 @@ def test_the_upper_layer_is_off_at_least_as_long_as_the_lower_one_and_spells_are
 
 def test_a_run_the_fmu_refuses_is_reported_with_its_message(results):
     refused = results[("H", 30.0, 1000.0)]
-    assert isinstance(refused, str) and "fmi2ExitInitializationMode" in refused, refused
+    # Class H throws a rear wheel past its rebound limit until the air spring has no area left:
+    # the end stops bound the travel, but not that far, and the step is refused saying so.
+    assert isinstance(refused, str) and "fmi2DoStep" in refused and "air spring" in refused, refused
     text = lo.document(results, 1.0)
-    assert "| H | 30 m/s | 1000 kg | refused: fmi2ExitInitializationMode" in text
+    assert "| H | 30 m/s | 1000 kg | refused: fmi2DoStep" in text
     assert "runs were refused by the FMU" in text
 
 

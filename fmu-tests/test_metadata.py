@@ -71,7 +71,7 @@ def test_the_documentation_page_speaks_its_own_standard(name, standard):
         assert f"independent Float64 variable <code>time</code> (value reference {time.valueReference}, unit s)" in html
         assert "<td>Float64</td>" in html and "<td>Real</td>" not in html
         indicators = [i.variable for i in md.eventIndicators]
-        assert len(indicators) == (12 if name == "VehicleCargo" else 0)
+        assert len(indicators) == (20 if name == "VehicleCargo" else 0)
         for v in indicators:
             assert f"<code>{v.name}</code>" in html.split("<h2>Variables</h2>")[0]
     else:

@@ -81,11 +81,14 @@ def test_fmpy_locates_the_contact_changes_as_state_events(bump):
 def assert_the_first_contact_change_located(bump):
     """fmpy records a state event at the time CVode's root finding puts it, off the output grid
     (input events are on it). The first lies inside the sample interval in which Co-Simulation
-    first opens a contact (a tyre's total load or a cushion's smallest compression at zero)."""
+    first opens or closes a contact (a tyre's total load or a cushion's smallest compression at
+    zero, or an end stop reached)."""
     t = bump["t"]
     located = [x for x in bump["times"] if np.min(np.abs(x - t)) > 1e-9]
     assert len(located) >= 2, located
     contacts = [column(bump, "cs", f"cushion{k}_margin") for k in (1, 2)]
     contacts += [column(bump, "cs", f"wheel_load_{c}") + bump["static"][f"static_wheel_load_{c}"] for c in CORNERS]
+    # A stop's force is zero in the free travel and nothing else: 1 there, 0 once it is reached.
+    contacts += [(column(bump, "cs", f"stop_force_{c}") == 0).astype(float) for c in CORNERS]
     first = min(int(np.argmax(c <= 1e-9)) for c in contacts if np.any(c <= 1e-9))
     assert t[first - 1] < located[0] < t[first], (located[0], t[first - 1], t[first])

@@ -81,7 +81,9 @@ def test_fmpy_0_3_20_reads_and_simulates_the_fmi3_archive_as_fmpy_0_3_32(name, o
     assert old.dtype.names == new.dtype.names and len(old) == len(T)
     for n in new.dtype.names:
         peak = np.max(np.abs(new[n]))
-        assert peak > 0 or n in ("valve_rl", "valve_rr"), f"{n} stayed zero: the input did not reach it"
+        # The valves are inputs held at their start; the end stops act in the nonlinear mode only.
+        assert peak > 0 or n in ("valve_rl", "valve_rr") or n.startswith("stop_force_"), \
+            f"{n} stayed zero: the input did not reach it"
         assert np.max(np.abs(old[n] - new[n])) <= 1e-12 * max(peak, 1e-300), n
 
 

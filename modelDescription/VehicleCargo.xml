@@ -898,18 +898,22 @@
   <ScalarVariable name="stop_force_fl" valueReference="173" causality="output" variability="continuous" initial="calculated"
       description="Force of the front-left end stops, F_s*(exp(d/d_s) - 1) of the penetration d: positive at the bump stop (compression), negative at the rebound limit, 0 in the free travel (always 0 in the linear mode)">
     <Real unit="N"/>
+    <Annotations><Tool name="directDependencies"><Knowns names="body_pitch body_roll body_z wheel_fl_z"/></Tool></Annotations>
   </ScalarVariable>
   <ScalarVariable name="stop_force_fr" valueReference="174" causality="output" variability="continuous" initial="calculated"
       description="Force of the front-right end stops, F_s*(exp(d/d_s) - 1) of the penetration d: positive at the bump stop (compression), negative at the rebound limit, 0 in the free travel (always 0 in the linear mode)">
     <Real unit="N"/>
+    <Annotations><Tool name="directDependencies"><Knowns names="body_pitch body_roll body_z wheel_fr_z"/></Tool></Annotations>
   </ScalarVariable>
   <ScalarVariable name="stop_force_rl" valueReference="175" causality="output" variability="continuous" initial="calculated"
       description="Force of the rear-left end stops, F_s*(exp(d/d_s) - 1) of the penetration d: positive at the bump stop (compression), negative at the rebound limit, 0 in the free travel (always 0 in the linear mode)">
     <Real unit="N"/>
+    <Annotations><Tool name="directDependencies"><Knowns names="body_pitch body_roll body_z wheel_rl_z"/></Tool></Annotations>
   </ScalarVariable>
   <ScalarVariable name="stop_force_rr" valueReference="176" causality="output" variability="continuous" initial="calculated"
       description="Force of the rear-right end stops, F_s*(exp(d/d_s) - 1) of the penetration d: positive at the bump stop (compression), negative at the rebound limit, 0 in the free travel (always 0 in the linear mode)">
     <Real unit="N"/>
+    <Annotations><Tool name="directDependencies"><Knowns names="body_pitch body_roll body_z wheel_rr_z"/></Tool></Annotations>
   </ScalarVariable>
   <ScalarVariable name="T1_rl" valueReference="177" causality="output" variability="continuous" initial="calculated"
       description="Gas temperature of the main chamber of the rear-left air springs (nonlinear mode; T0 in the linear mode and with leaf springs)">
