@@ -20,7 +20,7 @@ from fmpy.fmi1 import printLogMessage
 from fmpy.fmi2 import FMU2Model, FMU2Slave, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE
 
 import interfaces
-import reference_model as rm
+from studies import reference_model as rm
 
 DEFAULT_FMU = pathlib.Path(__file__).resolve().parent.parent / "target" / "fmu" / "VehicleCargo.fmu"
 DEFAULT_FMI3_FMU = DEFAULT_FMU.parent / "fmi3" / "VehicleCargo.fmu"

@@ -21,8 +21,8 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
-import reference_model as rm
-from reference_model import BODY, CARGO1, CARGO2, CORNERS, G_ACC, NZ, P_SCALE
+from studies import reference_model as rm
+from studies.reference_model import BODY, CARGO1, CARGO2, CORNERS, G_ACC, NZ, P_SCALE
 
 SEAT = 4
 REAR = ("rl", "rr")

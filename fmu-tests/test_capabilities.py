@@ -44,7 +44,7 @@ import pytest
 import scipy.linalg
 from fmpy.fmi1 import FMICallException
 
-import reference_model as rm
+from studies import reference_model as rm
 from studies import signals
 from conftest import RECORDED
 from driver import Driver, H, assert_close, assert_identical, make_driver  # noqa: F401 (fixture)

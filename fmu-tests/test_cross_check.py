@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-import reference_model as rm
+from studies import reference_model as rm
 from studies import signals
 
 H = 0.0025

@@ -16,7 +16,7 @@ from fmpy.fmi2 import FMU2Slave
 from fmpy.fmi3 import FMU3Slave
 from fmpy.validation import validate_fmu
 
-import reference_model as rm
+from studies import reference_model as rm
 from conftest import INPUTS, fmutool_check
 from test_simulate import road_table
 

@@ -7,7 +7,7 @@ import subprocess
 import numpy as np
 import pytest
 
-import reference_model as rm
+from studies import reference_model as rm
 from studies import road_system
 from studies import signals
 from conftest import INPUTS, fmutool_check

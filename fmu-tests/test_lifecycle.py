@@ -9,7 +9,7 @@ from ctypes import c_double
 import numpy as np
 import pytest
 
-import reference_model as rm
+from studies import reference_model as rm
 from studies import signals
 
 H = 0.0025

@@ -4,7 +4,7 @@ the last two against the independent reference model."""
 import numpy as np
 import pytest
 
-import reference_model as rm
+from studies import reference_model as rm
 from studies import signals
 from test_cross_check import assert_within, peak_errors, reference
 from test_hardening import fmu  # noqa: F401 (fixture)

@@ -10,7 +10,7 @@ wheel_load_i right after fmi2SetReal of q_i shows the new input.
 import numpy as np
 import pytest
 
-import reference_model as rm
+from studies import reference_model as rm
 import reference_ports as rp
 from studies import signals
 from conftest import INPUTS, set_by_name

@@ -4,7 +4,7 @@ import math
 import numpy as np
 import pytest
 
-import reference_model as rm
+from studies import reference_model as rm
 
 SUSPENSIONS = ("air", "leaf")
 

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 import scipy.signal
 
-import reference_model as rm
+from studies import reference_model as rm
 import reference_ports as rp
 from studies import signals
 

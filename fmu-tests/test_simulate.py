@@ -2,7 +2,7 @@
 import fmpy
 import numpy as np
 
-import reference_model as rm
+from studies import reference_model as rm
 from studies import signals
 
 

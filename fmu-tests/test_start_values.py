@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-import reference_model as rm
+from studies import reference_model as rm
 from studies import signals
 
 H = 0.0025

@@ -9,7 +9,7 @@ from fmpy import simulate_fmu
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import fmi2LastSuccessfulTime
 
-import reference_model as rm
+from studies import reference_model as rm
 from studies import signals
 from conftest import RECORDED
 from driver import H, assert_close, assert_identical, make_driver  # noqa: F401 (fixture)

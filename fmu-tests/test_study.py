@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-import reference_model as rm
+from studies import reference_model as rm
 from studies import signals
 from studies import paper as study
 from studies.paper.analysis import CARGO, NINE

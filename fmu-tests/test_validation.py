@@ -5,7 +5,7 @@ import zipfile
 import pytest
 from fmpy.validation import validate_fmu
 
-import reference_model as rm
+from studies import reference_model as rm
 
 OUTPUT_UNITS = dict(zip(rm.OUTPUT_NAMES, ["m/s2", "rad/s2", "rad/s2"] * 3 + ["m/s2"]))
 PARAMETER_UNITS = {

@@ -5,12 +5,11 @@ from typing import Any
 import numpy as np
 import scipy.signal
 
-from .. import reference
+from .. import reference_model as rm
 from . import jobs
 from .config import CONFIGS, E_PAIRS, RFS
 from .fmu import OUTPUTS, STATIC
 
-rm = reference.load()
 
 PEAK_BAND = (0.5, 20.0)       # Hz: where the PSD peaks are looked for
 PEAK_PROMINENCE = 0.05        # of the curve's maximum in that band

@@ -214,7 +214,7 @@ def markdown(results, made):
         "below comes from the packed `VehicleCargo.fmu` driven through its C ABI by the native run "
         "engine (`xtask engine`), step by step, as an importer runs it, except where it says "
         "*reference model* (the independent numpy model of "
-        "`fmu-tests/reference_model.py`, used as the paper's frequency-domain approach). The model is "
+        "`studies/reference_model.py`, used as the paper's frequency-domain approach). The model is "
         "the one of `docs/model.md` with the paper's Tables 1-3; nothing was tuned to a claim. "
         f"Study: `{s['name']}`.")
     out.append("")
