@@ -78,5 +78,10 @@ mod tests {
         assert!(!Call::DoStep.belongs_to(Interface::ModelExchange));
         assert!(!Call::SetTime.belongs_to(Interface::CoSimulation));
         assert!(Call::Get.belongs_to(Interface::ModelExchange));
+        // After a discarded step: read, query, restore or end; no step, no setter.
+        assert!(!allowed(Call::DoStep, StepFailed) && !allowed(Call::Set, StepFailed));
+        assert!([Call::Get, Call::GetStatus, Call::FmuState, Call::Reset, Call::Terminate]
+            .into_iter()
+            .all(|call| allowed(call, StepFailed)));
     }
 }

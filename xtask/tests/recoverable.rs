@@ -203,9 +203,16 @@ fn fmi2_co_simulation_discards_a_step_that_would_leave_the_gas_laws_with_the_sta
     assert_eq!(fmu.get_real_status(StatusKind::LastSuccessfulTime), (Status::Ok, t));
     assert_eq!(fmu.get_boolean_status(StatusKind::Terminated), (Status::Ok, false));
     assert_eq!(outputs(&fmu), before);
-    // Another step from stepFailed is an illegal call sequence (FMI 2.0.4, section 4.2.4).
+    // Another step from stepFailed is an illegal call sequence (FMI 2.0.4, section 4.2.4), also
+    // in a state saved there and restored through its bytes.
+    let failed = fmu.get_fmu_state().expect("fmi2GetFMUstate in stepFailed");
+    let bytes = fmu.serialize_fmu_state(&failed).expect("fmi2SerializeFMUstate");
+    let restored = fmu.deserialize_fmu_state(&bytes).expect("fmi2DeSerializeFMUstate");
+    assert_eq!(fmu.set_fmu_state(&restored), Status::Ok);
+    assert_eq!(outputs(&fmu), before);
     assert_eq!(fmu.do_step(t, H / 2.0), Status::Error);
     assert!(fmu.log().last().unwrap().message.contains("StepFailed"), "{:#?}", fmu.log().last());
+    assert_eq!((fmu.free_fmu_state(failed), fmu.free_fmu_state(restored)), (Status::Ok, Status::Ok));
     // Redone from the saved state: the same step is discarded again, shorter ones go on.
     assert_eq!(fmu.set_fmu_state(&saved), Status::Ok);
     assert_eq!(fmu.do_step(t, H), Status::Discard);
