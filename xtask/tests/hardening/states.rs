@@ -169,7 +169,8 @@ fn a_hostile_state_with_an_impossible_phase_is_refused() {
             problems.push(format!("{what} accepted (fmi2Reset then returns {reset})"));
         }
     };
-    for phase in [4u8, 5, 6, 255] {
+    // (4 is FMI 2.0's stepFailed, a Co-Simulation instance's after a discarded step: legal.)
+    for phase in [5u8, 6, 255] {
         let mut hostile = blob.payload.clone();
         hostile[l.phase] = phase;
         refused(&format!("phase {phase}"), hostile);
