@@ -53,6 +53,10 @@ where
         self.run(Call::SetTime, |i| i.life.set_time(t).map(|_| Status::Ok))
     }
 
+    /// States outside the model's domain are Discard with the states as they were (FMI 3.0.2,
+    /// 3.2.1: Discard "should be returned if the FMU rejects any of the state values"; FMI
+    /// 2.0.4, 2.1.3 lists fmi2SetContinuousStates among the functions that may discard): the
+    /// getters then answer for the last states set, and the solver tries a smaller step.
     pub fn set_continuous_states(&mut self, x: &[f64], what: &str) -> Status {
         self.attempt(Call::SetContinuousStates, |i| i.life.set_continuous_states(x, what).map(|_| Status::Ok))
     }
