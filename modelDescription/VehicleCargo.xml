@@ -161,32 +161,32 @@
   <ScalarVariable name="floor_acc_z" valueReference="6" causality="output" variability="continuous" initial="calculated"
       description="Vertical acceleration of the vehicle floor (body) at its centre of mass, z up">
     <Real unit="m/s2" displayUnit="g" derivative="body_z_vel"/>
-    <Annotations><Tool name="directDependencies"><Knowns names="body_pitch body_pitch_vel body_roll body_roll_vel body_z body_z_vel cargo1_z cargo1_z_vel p1_rl p1_rr seat_z seat_z_vel wheel_fl_z wheel_fl_z_vel wheel_fr_z wheel_fr_z_vel wheel_rl_z wheel_rl_z_vel wheel_rr_z wheel_rr_z_vel"/></Tool></Annotations>
+    <Annotations><Tool name="directDependencies"><Knowns names="body_pitch body_pitch_vel body_roll body_roll_vel body_z body_z_vel cargo1_pitch cargo1_pitch_vel cargo1_roll cargo1_roll_vel cargo1_z cargo1_z_vel p1_rl p1_rr seat_z seat_z_vel wheel_fl_z wheel_fl_z_vel wheel_fr_z wheel_fr_z_vel wheel_rl_z wheel_rl_z_vel wheel_rr_z wheel_rr_z_vel"/></Tool></Annotations>
   </ScalarVariable>
   <ScalarVariable name="floor_acc_pitch" valueReference="7" causality="output" variability="continuous" initial="calculated"
       description="Pitch angular acceleration of the floor, positive nose-down">
     <Real unit="rad/s2" derivative="body_pitch_vel"/>
-    <Annotations><Tool name="directDependencies"><Knowns names="body_pitch body_pitch_vel body_roll body_roll_vel body_z body_z_vel cargo1_pitch cargo1_pitch_vel cargo1_z cargo1_z_vel p1_rl p1_rr seat_z seat_z_vel wheel_fl_z wheel_fl_z_vel wheel_fr_z wheel_fr_z_vel wheel_rl_z wheel_rl_z_vel wheel_rr_z wheel_rr_z_vel"/></Tool></Annotations>
+    <Annotations><Tool name="directDependencies"><Knowns names="body_pitch body_pitch_vel body_roll body_roll_vel body_z body_z_vel cargo1_pitch cargo1_pitch_vel cargo1_roll cargo1_roll_vel cargo1_z cargo1_z_vel p1_rl p1_rr seat_z seat_z_vel wheel_fl_z wheel_fl_z_vel wheel_fr_z wheel_fr_z_vel wheel_rl_z wheel_rl_z_vel wheel_rr_z wheel_rr_z_vel"/></Tool></Annotations>
   </ScalarVariable>
   <ScalarVariable name="floor_acc_roll" valueReference="8" causality="output" variability="continuous" initial="calculated"
       description="Roll angular acceleration of the floor, positive left side up">
     <Real unit="rad/s2" derivative="body_roll_vel"/>
-    <Annotations><Tool name="directDependencies"><Knowns names="body_pitch body_pitch_vel body_roll body_roll_vel body_z body_z_vel cargo1_roll cargo1_roll_vel p1_rl p1_rr seat_z seat_z_vel wheel_fl_z wheel_fl_z_vel wheel_fr_z wheel_fr_z_vel wheel_rl_z wheel_rl_z_vel wheel_rr_z wheel_rr_z_vel"/></Tool></Annotations>
+    <Annotations><Tool name="directDependencies"><Knowns names="body_pitch body_pitch_vel body_roll body_roll_vel body_z body_z_vel cargo1_pitch cargo1_pitch_vel cargo1_roll cargo1_roll_vel cargo1_z cargo1_z_vel p1_rl p1_rr seat_z seat_z_vel wheel_fl_z wheel_fl_z_vel wheel_fr_z wheel_fr_z_vel wheel_rl_z wheel_rl_z_vel wheel_rr_z wheel_rr_z_vel"/></Tool></Annotations>
   </ScalarVariable>
   <ScalarVariable name="cargo1_acc_z" valueReference="9" causality="output" variability="continuous" initial="calculated"
       description="Vertical acceleration of the lower cargo layer at its centre of mass, z up">
     <Real unit="m/s2" displayUnit="g" derivative="cargo1_z_vel"/>
-    <Annotations><Tool name="directDependencies"><Knowns names="body_pitch body_pitch_vel body_z body_z_vel cargo1_z cargo1_z_vel cargo2_z cargo2_z_vel"/></Tool></Annotations>
+    <Annotations><Tool name="directDependencies"><Knowns names="body_pitch body_pitch_vel body_roll body_roll_vel body_z body_z_vel cargo1_pitch cargo1_pitch_vel cargo1_roll cargo1_roll_vel cargo1_z cargo1_z_vel cargo2_z cargo2_z_vel"/></Tool></Annotations>
   </ScalarVariable>
   <ScalarVariable name="cargo1_acc_pitch" valueReference="10" causality="output" variability="continuous" initial="calculated"
       description="Pitch angular acceleration of the lower cargo layer, positive nose-down">
     <Real unit="rad/s2" derivative="cargo1_pitch_vel"/>
-    <Annotations><Tool name="directDependencies"><Knowns names="body_pitch body_pitch_vel cargo1_pitch cargo1_pitch_vel cargo2_pitch cargo2_pitch_vel"/></Tool></Annotations>
+    <Annotations><Tool name="directDependencies"><Knowns names="body_pitch body_pitch_vel body_roll body_roll_vel body_z body_z_vel cargo1_pitch cargo1_pitch_vel cargo1_roll cargo1_roll_vel cargo1_z cargo1_z_vel cargo2_pitch cargo2_pitch_vel"/></Tool></Annotations>
   </ScalarVariable>
   <ScalarVariable name="cargo1_acc_roll" valueReference="11" causality="output" variability="continuous" initial="calculated"
       description="Roll angular acceleration of the lower cargo layer, positive left side up">
     <Real unit="rad/s2" derivative="cargo1_roll_vel"/>
-    <Annotations><Tool name="directDependencies"><Knowns names="body_roll body_roll_vel cargo1_roll cargo1_roll_vel cargo2_roll cargo2_roll_vel"/></Tool></Annotations>
+    <Annotations><Tool name="directDependencies"><Knowns names="body_pitch body_pitch_vel body_roll body_roll_vel body_z body_z_vel cargo1_pitch cargo1_pitch_vel cargo1_roll cargo1_roll_vel cargo1_z cargo1_z_vel cargo2_roll cargo2_roll_vel"/></Tool></Annotations>
   </ScalarVariable>
   <ScalarVariable name="cargo2_acc_z" valueReference="12" causality="output" variability="continuous" initial="calculated"
       description="Vertical acceleration of the upper cargo layer at its centre of mass, z up">
@@ -206,7 +206,7 @@
   <ScalarVariable name="floor_cargo_acc_z" valueReference="15" causality="output" variability="continuous" initial="calculated"
       description="Vertical acceleration of the floor point under the cargo centre (where a packaging engineer mounts the accelerometer), z up">
     <Real unit="m/s2" displayUnit="g"/>
-    <Annotations><Tool name="directDependencies"><Knowns names="body_pitch body_pitch_vel body_roll body_roll_vel body_z body_z_vel cargo1_pitch cargo1_pitch_vel cargo1_z cargo1_z_vel p1_rl p1_rr seat_z seat_z_vel wheel_fl_z wheel_fl_z_vel wheel_fr_z wheel_fr_z_vel wheel_rl_z wheel_rl_z_vel wheel_rr_z wheel_rr_z_vel"/></Tool></Annotations>
+    <Annotations><Tool name="directDependencies"><Knowns names="body_pitch body_pitch_vel body_roll body_roll_vel body_z body_z_vel cargo1_pitch cargo1_pitch_vel cargo1_roll cargo1_roll_vel cargo1_z cargo1_z_vel p1_rl p1_rr seat_z seat_z_vel wheel_fl_z wheel_fl_z_vel wheel_fr_z wheel_fr_z_vel wheel_rl_z wheel_rl_z_vel wheel_rr_z wheel_rr_z_vel"/></Tool></Annotations>
   </ScalarVariable>
   <ScalarVariable name="seat_acc_z" valueReference="16" causality="output" variability="continuous" initial="calculated"
       description="Vertical acceleration of the seat (driver), z up">
@@ -753,22 +753,22 @@
   <ScalarVariable name="der(p1_rl)" valueReference="140" causality="local" variability="continuous" initial="calculated"
       description="Rate of change of the main-chamber pressure of the rear-left air springs (zero with leaf springs)">
     <Real unit="Pa/s" displayUnit="bar/s" derivative="p1_rl"/>
-    <Annotations><Tool name="directDependencies"><Knowns names="body_pitch_vel body_roll_vel body_z_vel p1_rl p2_rl wheel_rl_z_vel"/></Tool></Annotations>
+    <Annotations><Tool name="directDependencies"><Knowns names="T1_rl T2_rl body_pitch body_pitch_vel body_roll body_roll_vel body_z body_z_vel p1_rl p2_rl wheel_rl_z wheel_rl_z_vel"/></Tool></Annotations>
   </ScalarVariable>
   <ScalarVariable name="der(p2_rl)" valueReference="141" causality="local" variability="continuous" initial="calculated"
       description="Rate of change of the auxiliary-chamber pressure of the rear-left air springs (zero with leaf springs)">
     <Real unit="Pa/s" displayUnit="bar/s" derivative="p2_rl"/>
-    <Annotations><Tool name="directDependencies"><Knowns names="p1_rl p2_rl"/></Tool></Annotations>
+    <Annotations><Tool name="directDependencies"><Knowns names="T1_rl T2_rl p1_rl p2_rl"/></Tool></Annotations>
   </ScalarVariable>
   <ScalarVariable name="der(p1_rr)" valueReference="142" causality="local" variability="continuous" initial="calculated"
       description="Rate of change of the main-chamber pressure of the rear-right air springs (zero with leaf springs)">
     <Real unit="Pa/s" displayUnit="bar/s" derivative="p1_rr"/>
-    <Annotations><Tool name="directDependencies"><Knowns names="body_pitch_vel body_roll_vel body_z_vel p1_rr p2_rr wheel_rr_z_vel"/></Tool></Annotations>
+    <Annotations><Tool name="directDependencies"><Knowns names="T1_rr T2_rr body_pitch body_pitch_vel body_roll body_roll_vel body_z body_z_vel p1_rr p2_rr wheel_rr_z wheel_rr_z_vel"/></Tool></Annotations>
   </ScalarVariable>
   <ScalarVariable name="der(p2_rr)" valueReference="143" causality="local" variability="continuous" initial="calculated"
       description="Rate of change of the auxiliary-chamber pressure of the rear-right air springs (zero with leaf springs)">
     <Real unit="Pa/s" displayUnit="bar/s" derivative="p2_rr"/>
-    <Annotations><Tool name="directDependencies"><Knowns names="p1_rr p2_rr"/></Tool></Annotations>
+    <Annotations><Tool name="directDependencies"><Knowns names="T1_rr T2_rr p1_rr p2_rr"/></Tool></Annotations>
   </ScalarVariable>
   <ScalarVariable name="wk_state1" valueReference="144" causality="local" variability="continuous" initial="calculated"
       description="State 1 of the realization of the ISO 2631-1 Wk weighting filter whose output is seat_acc_z_Wk (a Model Exchange state; no physical meaning of its own)">
@@ -938,18 +938,22 @@
   <ScalarVariable name="der(T1_rl)" valueReference="181" causality="local" variability="continuous" initial="calculated"
       description="Rate of change of the main-chamber gas temperature of the rear-left air springs (zero in the linear mode and with leaf springs)">
     <Real unit="K/s" derivative="T1_rl"/>
+    <Annotations><Tool name="directDependencies"><Knowns names="T1_rl T2_rl body_pitch body_pitch_vel body_roll body_roll_vel body_z body_z_vel p1_rl p2_rl wheel_rl_z wheel_rl_z_vel"/></Tool></Annotations>
   </ScalarVariable>
   <ScalarVariable name="der(T2_rl)" valueReference="182" causality="local" variability="continuous" initial="calculated"
       description="Rate of change of the auxiliary-chamber gas temperature of the rear-left air springs (zero in the linear mode and with leaf springs)">
     <Real unit="K/s" derivative="T2_rl"/>
+    <Annotations><Tool name="directDependencies"><Knowns names="T1_rl T2_rl p1_rl p2_rl"/></Tool></Annotations>
   </ScalarVariable>
   <ScalarVariable name="der(T1_rr)" valueReference="183" causality="local" variability="continuous" initial="calculated"
       description="Rate of change of the main-chamber gas temperature of the rear-right air springs (zero in the linear mode and with leaf springs)">
     <Real unit="K/s" derivative="T1_rr"/>
+    <Annotations><Tool name="directDependencies"><Knowns names="T1_rr T2_rr body_pitch body_pitch_vel body_roll body_roll_vel body_z body_z_vel p1_rr p2_rr wheel_rr_z wheel_rr_z_vel"/></Tool></Annotations>
   </ScalarVariable>
   <ScalarVariable name="der(T2_rr)" valueReference="184" causality="local" variability="continuous" initial="calculated"
       description="Rate of change of the auxiliary-chamber gas temperature of the rear-right air springs (zero in the linear mode and with leaf springs)">
     <Real unit="K/s" derivative="T2_rr"/>
+    <Annotations><Tool name="directDependencies"><Knowns names="T1_rr T2_rr p1_rr p2_rr"/></Tool></Annotations>
   </ScalarVariable>
   </ModelVariables>
 

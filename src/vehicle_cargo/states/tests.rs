@@ -13,18 +13,44 @@ fn run(rear: Suspension) -> Run {
 }
 
 fn run_in(params: Params) -> Run {
+    run_on(params, 1.0)
+}
+
+/// `run_in` with the road offsets and rates times `sign` (−1: the springs extend instead).
+fn run_on(params: Params, sign: f64) -> Run {
     let params = Params { ctfl: 1e3, ctfr: 2e3, ctrl: 3e3, ctrr: 4e3, ..params };
     let c = Configuration { params, ..Configuration::default() };
     let mut run = Run::at_equilibrium(&c).unwrap();
     for (k, &vr) in [vr::Q1, vr::Q2, vr::Q3, vr::Q4].iter().chain(&ROAD_VELOCITIES).enumerate() {
-        run.set_real(vr, 0.01 * (k as f64 + 1.0)).unwrap();
+        run.set_real(vr, sign * 0.01 * (k as f64 + 1.0)).unwrap();
     }
     run.do_step(0.05).unwrap();
     run
 }
 
-/// The knowns an unknown's J row is not zero for, by name, for either suspension.
-fn structure(unknown: u32) -> Vec<&'static str> {
+/// The nonlinear mode where everything it adds is active: the end stops engaged (clearances of
+/// 1 mm, which the run's road offsets pass), the chambers exchanging heat, and the orifice's
+/// flow (whose upwind temperature is the chamber it leaves) from the main chamber to the
+/// auxiliary one (`sign` 1: compressed) or back (−1).
+fn nonlinear_run(sign: f64) -> Run {
+    let stops = 0.001;
+    run_on(
+        Params {
+            model_type: ModelType::Nonlinear,
+            integrator: Integrator::Adaptive,
+            bump_clearance_front: stops,
+            bump_clearance_rear: stops,
+            rebound_clearance_front: stops,
+            rebound_clearance_rear: stops,
+            ..Params::default()
+        },
+        sign,
+    )
+}
+
+/// The knowns an unknown's J row is not zero for, by name, for either suspension and either
+/// mode (ModelStructure holds for every configuration, so it is the union).
+fn structure(unknown: u32, runs: &mut [Run]) -> Vec<&'static str> {
     let knowns: Vec<u32> = VARIABLES
         .iter()
         .filter(|v| (v.causality == Causality::Input && !v.name.starts_with("valve")) || v.state)
@@ -33,9 +59,7 @@ fn structure(unknown: u32) -> Vec<&'static str> {
     let mut names: Vec<&str> = knowns
         .iter()
         .filter(|&&k| {
-            [Suspension::Air, Suspension::Leaf]
-                .into_iter()
-                .any(|rear| run(rear).directional_derivative(&[unknown], &[k], &[1.0]).unwrap()[0] != 0.0)
+            runs.iter_mut().any(|run| run.directional_derivative(&[unknown], &[k], &[1.0]).unwrap()[0] != 0.0)
         })
         .map(|&k| VARIABLES[k as usize].name)
         .collect();
@@ -43,17 +67,19 @@ fn structure(unknown: u32) -> Vec<&'static str> {
     names
 }
 
-/// ModelStructure's dependencies (from the XML's annotations) are exactly what the linear model
-/// depends on, for every output and derivative. On a mismatch the message is the annotation.
+/// ModelStructure's dependencies (from the XML's annotations) are exactly what the model depends
+/// on in some configuration, for every output and derivative. On a mismatch the message is the
+/// annotation.
 #[test]
 fn declared_dependencies_are_the_models_structure() {
     let mut wrong = Vec::new();
+    let mut runs = [run(Suspension::Air), run(Suspension::Leaf), nonlinear_run(1.0), nonlinear_run(-1.0)];
     for v in
         VARIABLES.iter().filter(|v| v.causality == Causality::Output || STATES.iter().any(|s| s.derivative == v.vr))
     {
         let mut declared: Vec<&str> = v.dependencies.iter().map(|&d| VARIABLES[d as usize].name).collect();
         declared.sort_unstable();
-        let actual = structure(v.vr);
+        let actual = structure(v.vr, &mut runs);
         if declared != actual {
             wrong.push(format!(
                 "{}\t<Annotations><Tool name=\"directDependencies\"><Knowns names=\"{}\"/></Tool></Annotations>",
