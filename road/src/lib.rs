@@ -1,11 +1,13 @@
 //! Road profiles for vehicle simulation: ISO 8608 random roads as a function of distance, with
-//! speed bumps, potholes and steps on top.
+//! speed bumps, potholes, steps and blocks on top, under a point of each wheel or enveloped by
+//! its tyre ([`cam`]).
 //!
 //! The road is a function of distance, so the rear wheels see exactly what the front wheels saw
 //! one wheelbase earlier, whatever the speed and the step size. Everything is computed with
 //! IEEE basic arithmetic only ([`detmath`]), so the same seed gives the same road, bit for bit,
 //! on every platform.
 
+pub mod cam;
 pub mod class;
 pub mod detmath;
 pub mod events;
@@ -13,6 +15,7 @@ pub mod isotropic;
 pub mod profile;
 pub mod rng;
 
+pub use cam::TandemCam;
 pub use class::RoadClass;
 pub use events::{Event, EventKind, Track};
 pub use profile::{Coherence, Profile, ProfileState, MAX_DISTANCE};
@@ -24,11 +27,23 @@ pub struct Road {
     pub profile: Profile,
     pub events: Vec<Event>,
     pub wheelbase: f64,
+    /// The tyre that envelops the road; `None`: each wheel follows the road under one point.
+    pub cam: Option<TandemCam>,
 }
 
 impl Road {
     pub fn new(profile: Profile, events: Vec<Event>, wheelbase: f64) -> Road {
-        Road { profile, events, wheelbase }
+        Road { profile, events, wheelbase, cam: None }
+    }
+
+    /// The same road under tyres that envelop it: q1–q4 are the effective road heights of `cam`.
+    pub fn enveloped(self, cam: TandemCam) -> Road {
+        Road { cam: Some(cam), ..self }
+    }
+
+    /// How far behind and ahead of each wheel the road is read, m.
+    fn reach(&self) -> f64 {
+        self.cam.as_ref().map_or(0.0, TandemCam::reach)
     }
 
     /// `[q1, q2, q3, q4]` with the front axle at distance `x` (on the road: finite and at most
@@ -38,9 +53,9 @@ impl Road {
     /// generating every grid point on the way: 50 ns each, 2.5 ms a kilometre).
     pub fn wheels(&mut self, x: f64) -> [f64; 4] {
         let rear = x - self.wheelbase;
-        self.profile.reach(x, rear);
-        let (front_l, front_r) = self.elevations(x);
-        let (rear_l, rear_r) = self.elevations(rear);
+        self.profile.reach((x + self.reach()).min(MAX_DISTANCE), rear - self.reach());
+        let [front_l, front_r] = self.heights(x);
+        let [rear_l, rear_r] = self.heights(rear);
         [front_l, front_r, rear_l, rear_r]
     }
 
@@ -48,27 +63,72 @@ impl Road {
     /// does after `wheels(x)`: a restored road must, or its next read would generate the road
     /// from wherever its grid ends (up to 5e8 points) or read a forgotten part.
     pub fn holds(&self, x: f64) -> bool {
-        Profile::on_road(x) && self.profile.holds(x - self.wheelbase, x)
+        Profile::on_road(x)
+            && self.profile.holds(x - self.wheelbase - self.reach(), (x + self.reach()).min(MAX_DISTANCE))
     }
 
     /// d/dx of `[q1, q2, q3, q4]` with the front axle at `x` (read `wheels(x)` first): the
     /// road's slope under each wheel; times the speed it is each elevation's rate of change.
     pub fn slopes(&mut self, x: f64) -> [f64; 4] {
-        let slope = |road: &mut Road, x: f64| {
-            let [left, right] = road.profile.slope_at(x);
-            let event = |track| road.events.iter().map(|e| e.slope(x, track)).sum::<f64>();
-            [left + event(Track::Left), right + event(Track::Right)]
-        };
-        let ([fl, fr], [rl, rr]) = (slope(self, x), slope(self, x - self.wheelbase));
+        let ([fl, fr], [rl, rr]) = (self.rates(x), self.rates(x - self.wheelbase));
         [fl, fr, rl, rr]
     }
 
     /// Left and right elevation at distance `x`, events included.
     pub fn elevations(&mut self, x: f64) -> (f64, f64) {
-        let [left, right] = self.profile.at(x);
-        let event = |track| self.events.iter().map(|e| e.elevation(x, track)).sum::<f64>();
-        (left + event(Track::Left), right + event(Track::Right))
+        elevation(&mut self.profile, &self.events, x).into()
     }
+
+    /// What a wheel at `x` feels, left and right: the road under it, or its cam's effective height.
+    fn heights(&mut self, x: f64) -> [f64; 2] {
+        match self.envelopes(x) {
+            None => elevation(&mut self.profile, &self.events, x),
+            Some((envelopes, _)) => envelopes.map(|e| e.height),
+        }
+    }
+
+    /// d/dx of [`Road::heights`].
+    fn rates(&mut self, x: f64) -> [f64; 2] {
+        let Some((envelopes, points)) = self.envelopes(x) else { return slope(&mut self.profile, &self.events, x) };
+        let Road { profile, events, cam: Some(cam), .. } = self else { unreachable!("envelopes come from a cam") };
+        let slopes: Vec<[f64; 2]> = points.iter().map(|&p| slope(profile, events, p.min(MAX_DISTANCE))).collect();
+        [0, 1].map(|side| cam.rate(x, &envelopes[side], |i| slopes[i][side]))
+    }
+
+    /// The cam's envelopes of both tracks for a wheel at `x` and the points it read (none
+    /// without a cam). The road ends at [`MAX_DISTANCE`]: a cam reaching past it reads its
+    /// last level.
+    fn envelopes(&mut self, x: f64) -> Option<([cam::Envelope; 2], Vec<f64>)> {
+        let Road { profile, events, cam: Some(cam), .. } = self else { return None };
+        let points: Vec<f64> = cam.points(x).collect();
+        let heights: Vec<[f64; 2]> = points.iter().map(|&p| elevation(profile, events, p.min(MAX_DISTANCE))).collect();
+        let envelopes = [Track::Left, Track::Right].map(|track| {
+            let side = track as usize;
+            let edges: Vec<(f64, f64)> = events
+                .iter()
+                .flat_map(|e| e.edges(track))
+                .filter(|&(at, _)| (at - x).abs() < cam.reach())
+                .map(|(at, beside)| (at, elevation(profile, events, at.min(MAX_DISTANCE))[side] + beside.max(0.0)))
+                .collect();
+            let heights: Vec<f64> = heights.iter().map(|h| h[side]).collect();
+            cam.envelop(x, &heights, &edges)
+        });
+        Some((envelopes, points))
+    }
+}
+
+/// Left and right elevation at distance `x`, events included.
+fn elevation(profile: &mut Profile, events: &[Event], x: f64) -> [f64; 2] {
+    let [left, right] = profile.at(x);
+    let event = |track| events.iter().map(|e| e.elevation(x, track)).sum::<f64>();
+    [left + event(Track::Left), right + event(Track::Right)]
+}
+
+/// Left and right slope at distance `x`, events included.
+fn slope(profile: &mut Profile, events: &[Event], x: f64) -> [f64; 2] {
+    let [left, right] = profile.slope_at(x);
+    let event = |track| events.iter().map(|e| e.slope(x, track)).sum::<f64>();
+    [left + event(Track::Left), right + event(Track::Right)]
 }
 
 #[cfg(test)]
@@ -122,6 +182,59 @@ mod tests {
             x += 37.3;
         }
         assert_eq!(walked.wheels(far), q);
+    }
+
+    fn cam() -> TandemCam {
+        let [a, b, c, spacing] = cam::DEFAULT;
+        TandemCam::new(a, b, c, spacing).unwrap()
+    }
+
+    /// On a random road with a block, the enveloped road holds the grid its cams read (from
+    /// behind the rear axle to ahead of the front one), the rear wheels feel what the front ones
+    /// felt, the block reaches them rounded (they roll onto it before its edge, and
+    /// are lower than a point follower's at it; all of it on its top), and the slopes are the derivatives of what they feel (off the kinks of the
+    /// profile's grid, where they are one side's).
+    #[test]
+    fn an_enveloped_road_is_what_its_cams_feel() {
+        let block =
+            Event { kind: EventKind::Block, position: 20.0, length: 0.4, height: 0.12, left: true, right: false };
+        let mut enveloped = road(vec![block]).enveloped(cam());
+        let mut front = Vec::new();
+        for k in 0..30_000 {
+            let x = k as f64 * 1e-3;
+            let q = enveloped.wheels(x);
+            assert!(enveloped.holds(x) && !enveloped.holds(x + 1.0));
+            front.push(q[..2].to_vec());
+            if x >= 6.5 {
+                let earlier = &front[k - 6500];
+                assert!((q[2] - earlier[0]).abs() < 1e-12 && (q[3] - earlier[1]).abs() < 1e-12, "at {x}");
+            }
+        }
+        // Each read on a road of its own: a road is read forward (it forgets what lies behind).
+        let at = |x: f64| road(vec![block]).enveloped(cam()).wheels(x);
+        let point = |x: f64| road(vec![block]).wheels(x);
+        let (before, at_edge) = (at(19.95)[0] - point(19.95)[0], at(20.0)[0] - point(20.0)[0]);
+        assert!(before > 0.03 && at_edge < -0.003, "{before}, {at_edge}");
+        assert!((at(20.2)[0] - point(20.2)[0]).abs() < 2e-3, "{} on the top", at(20.2)[0]);
+        // The right track has no block: each cam rests at least as high as the road under its
+        // centre, and no higher than the road within its reach.
+        let right = at(20.2)[1];
+        let under = 0.5 * (point(20.2 - 0.09)[1] + point(20.2 + 0.09)[1]);
+        let highest = (0..=140).map(|i| point(19.5 + 0.01 * i as f64)[1]).fold(f64::MIN, f64::max);
+        assert!(right >= under && right <= highest + 1e-4, "{right} against {under} … {highest}");
+        for x in [7.3013, 19.8013, 19.9513, 20.1013, 20.3513, 20.5013] {
+            let mut enveloped = road(vec![block]).enveloped(cam());
+            let (down, slopes) = (enveloped.wheels(x - 1e-7), enveloped.slopes(x - 1e-7));
+            let up = enveloped.wheels(x + 1e-7);
+            for i in 0..4 {
+                let numeric = (up[i] - down[i]) / 2e-7;
+                assert!(
+                    (slopes[i] - numeric).abs() < 1e-3 * numeric.abs().max(1.0),
+                    "{i} at {x}: {} against {numeric}",
+                    slopes[i]
+                );
+            }
+        }
     }
 
     #[test]
