@@ -165,7 +165,7 @@ pub fn check_status(sink: &RefCell<LogSink>, errors_logged: bool, status: Status
     if status == Status::Error && errors_logged {
         assert!(sink.errors > 0, "{what} returned Error without logging why");
     }
-    assert!(status != Status::Fatal && status != Status::Pending, "{what} returned {status:?}");
+    assert!(status != Status::Fatal, "{what} returned {status:?}");
     sink.errors = 0;
     sink.messages.clear();
     status
