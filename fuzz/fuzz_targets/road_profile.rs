@@ -8,7 +8,8 @@
 //! Oracles, besides the harness's (no panic, crash or hang, defined statuses, every error
 //! logged with its function's name, printf-safe messages):
 //! - a parameter is accepted exactly when it is inside its range, and a set of accepted ones
-//!   initializes;
+//!   initializes, unless it turns on a tandem cam whose spacing is at least twice its half
+//!   length (each size within its range, together no cam): then initialization is refused;
 //! - every Real read with fmi2OK is finite, the elevations within the road's bounds
 //!   (±2·MAX_PROCESS, plus 3 m of events) and the distance within [0, MAX_DISTANCE];
 //! - the distance never goes back from one accepted step to the next;
@@ -138,8 +139,11 @@ fn hex(bytes: &[u8]) -> String {
 }
 
 /// The largest serialized state: the frame, parameters and motion (under 2 KB), and at most
-/// one wheelbase (100 m at most) of grid points and the two after it, 16 bytes each.
-const MAX_STATE_BYTES: usize = 2048 + 16 * (100.0 / SPACING) as usize + 16 * 3;
+/// one wheelbase (100 m at most) of grid points, the road a tandem cam reads behind the rear
+/// axle and ahead of the front one (under its largest half length plus spacing each), and the
+/// two points after it, 16 bytes each.
+const MAX_STATE_BYTES: usize = 2048 + 16 * ((100.0 + 2.0 * CAM_REACH) / SPACING) as usize + 16 * 3;
+const CAM_REACH: f64 = road::cam::HALF_LENGTH.1 + road::cam::SPACING.1;
 
 struct Run {
     fmu: Fmu,
@@ -361,11 +365,11 @@ impl Run {
     }
 }
 
-/// The Integer parameters with their declared ranges.
+/// The Integer and Enumeration parameters with their declared ranges.
 fn integers() -> Vec<(u32, f64, f64)> {
     VARIABLES
         .iter()
-        .filter(|v| v.causality == Causality::Parameter && v.value_type == ValueType::Integer)
+        .filter(|v| v.causality == Causality::Parameter && matches!(v.value_type, ValueType::Integer | ValueType::Enumeration))
         .map(|v| (v.vr, v.min.unwrap(), v.max.unwrap()))
         .collect()
 }
@@ -377,6 +381,7 @@ fuzz_target!(|input: Input| {
     let reals = real_parameters();
     let integers = integers();
     let mut accepted = true;
+    let mut set: Vec<(u32, f64)> = Vec::new();
     for (i, v) in input.reals.iter().take(32) {
         let (vr_, min, max) = reals[*i as usize % reals.len()];
         let value = v.pick(min, max);
@@ -387,6 +392,7 @@ fuzz_target!(|input: Input| {
             accepted = false;
             break;
         }
+        set.push((vr_, value));
     }
     for (i, v) in input.integers.iter().take(16).filter(|_| accepted) {
         let (vr_, min, max) = integers[*i as usize % integers.len()];
@@ -397,11 +403,19 @@ fuzz_target!(|input: Input| {
             accepted = false;
             break;
         }
+        set.push((vr_, value as f64));
     }
+    let value = |name: &str| {
+        let vr_ = vr(name);
+        set.iter().rev().find(|(v, _)| *v == vr_).map_or_else(|| VARIABLES[vr_ as usize].start.unwrap(), |&(_, x)| x)
+    };
+    let cam_fits = value("enveloping") != 2.0 || value("cam_spacing") < 2.0 * value("cam_a");
     let s = run.initialize();
-    if accepted {
+    if accepted && cam_fits {
         assert_eq!(s, Status::Ok, "initialization refused an accepted parameter set");
         run.check_values("initialized");
+    } else if accepted {
+        assert_eq!(s, Status::Error, "a cam_spacing of at least twice cam_a initialized");
     }
     for op in input.ops.into_iter().take(64) {
         run.run(op);

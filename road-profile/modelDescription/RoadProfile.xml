@@ -9,7 +9,7 @@
   fmiVersion="2.0"
   modelName="RoadProfile"
   guid="@GUID@"
-  description="ISO 8608 random road with speed bumps, potholes and steps, as the elevations under the four wheels of a vehicle (VehicleCargo's inputs q1-q4); the road is a function of distance"
+  description="ISO 8608 random road with speed bumps, potholes, steps and blocks, as the elevations under the four wheels of a vehicle (VehicleCargo's inputs q1-q4), under a point of each wheel or as its tyre envelops them (tandem elliptical cam); the road is a function of distance"
   version="@VERSION@"
   generationTool="VehicleCargo workspace build.rs"
   variableNamingConvention="structured"
@@ -34,6 +34,15 @@
     <Unit name="m/s"><BaseUnit m="1" s="-1"/><DisplayUnit name="km/h" factor="3.6"/></Unit>
     <Unit name="s"><BaseUnit s="1"/></Unit>
   </UnitDefinitions>
+
+  <TypeDefinitions>
+    <SimpleType name="Enveloping" description="What q1-q4 are: the road under a point of each wheel, or what its tyre feels">
+      <Enumeration>
+        <Item name="none" value="1" description="The road's elevation under a point of each wheel (a point follower passes every edge as a step)"/>
+        <Item name="tandemCam" value="2" description="The effective road height of the tandem elliptical cam (Schmeitz 2004): the tyre rolls onto an edge and bridges what is shorter than its contact"/>
+      </Enumeration>
+    </SimpleType>
+  </TypeDefinitions>
 
   <LogCategories>
     <Category name="logEvents" description="Life-cycle events: instantiation, initialization, reset"/>
@@ -87,19 +96,19 @@
     <Real unit="1" min="0" max="1" start="0"/>
   </ScalarVariable>
   <ScalarVariable name="event1_kind" valueReference="10" causality="parameter" variability="fixed"
-      description="Transient event 1: 0 = none, 1 = speed bump (raised cosine), 2 = pothole (sunk cosine), 3 = step (lasting change of level)">
-    <Integer min="0" max="3" start="0"/>
+      description="Transient event 1: 0 = none, 1 = speed bump (raised cosine), 2 = pothole (sunk cosine), 3 = step (lasting change of level), 4 = block (rectangular cleat with vertical edges; negative height: a trench)">
+    <Integer min="0" max="4" start="0"/>
   </ScalarVariable>
   <ScalarVariable name="event1_position" valueReference="11" causality="parameter" variability="fixed"
       description="Where event 1 starts, along the road">
     <Real unit="m" min="-100" max="1e7" start="100"/>
   </ScalarVariable>
   <ScalarVariable name="event1_length" valueReference="12" causality="parameter" variability="fixed"
-      description="Length of event 1 along the road (not used by a step)">
+      description="Length of event 1 along the road (not used by a step); a block's from edge to edge">
     <Real unit="m" min="0.01" max="100" start="0.5"/>
   </ScalarVariable>
   <ScalarVariable name="event1_height" valueReference="13" causality="parameter" variability="fixed"
-      description="Height of a bump or step (negative: a step down), depth of a pothole, for event 1">
+      description="Height of a bump, step or block (negative: a step down, a trench), depth of a pothole, for event 1">
     <Real unit="m" min="-1" max="1" start="0.05"/>
   </ScalarVariable>
   <ScalarVariable name="event1_tracks" valueReference="14" causality="parameter" variability="fixed"
@@ -107,19 +116,19 @@
     <Integer min="0" max="2" start="0"/>
   </ScalarVariable>
   <ScalarVariable name="event2_kind" valueReference="15" causality="parameter" variability="fixed"
-      description="Transient event 2: 0 = none, 1 = speed bump (raised cosine), 2 = pothole (sunk cosine), 3 = step (lasting change of level)">
-    <Integer min="0" max="3" start="0"/>
+      description="Transient event 2: 0 = none, 1 = speed bump (raised cosine), 2 = pothole (sunk cosine), 3 = step (lasting change of level), 4 = block (rectangular cleat with vertical edges; negative height: a trench)">
+    <Integer min="0" max="4" start="0"/>
   </ScalarVariable>
   <ScalarVariable name="event2_position" valueReference="16" causality="parameter" variability="fixed"
       description="Where event 2 starts, along the road">
     <Real unit="m" min="-100" max="1e7" start="100"/>
   </ScalarVariable>
   <ScalarVariable name="event2_length" valueReference="17" causality="parameter" variability="fixed"
-      description="Length of event 2 along the road (not used by a step)">
+      description="Length of event 2 along the road (not used by a step); a block's from edge to edge">
     <Real unit="m" min="0.01" max="100" start="0.5"/>
   </ScalarVariable>
   <ScalarVariable name="event2_height" valueReference="18" causality="parameter" variability="fixed"
-      description="Height of a bump or step (negative: a step down), depth of a pothole, for event 2">
+      description="Height of a bump, step or block (negative: a step down, a trench), depth of a pothole, for event 2">
     <Real unit="m" min="-1" max="1" start="0.05"/>
   </ScalarVariable>
   <ScalarVariable name="event2_tracks" valueReference="19" causality="parameter" variability="fixed"
@@ -127,24 +136,44 @@
     <Integer min="0" max="2" start="0"/>
   </ScalarVariable>
   <ScalarVariable name="event3_kind" valueReference="20" causality="parameter" variability="fixed"
-      description="Transient event 3: 0 = none, 1 = speed bump (raised cosine), 2 = pothole (sunk cosine), 3 = step (lasting change of level)">
-    <Integer min="0" max="3" start="0"/>
+      description="Transient event 3: 0 = none, 1 = speed bump (raised cosine), 2 = pothole (sunk cosine), 3 = step (lasting change of level), 4 = block (rectangular cleat with vertical edges; negative height: a trench)">
+    <Integer min="0" max="4" start="0"/>
   </ScalarVariable>
   <ScalarVariable name="event3_position" valueReference="21" causality="parameter" variability="fixed"
       description="Where event 3 starts, along the road">
     <Real unit="m" min="-100" max="1e7" start="100"/>
   </ScalarVariable>
   <ScalarVariable name="event3_length" valueReference="22" causality="parameter" variability="fixed"
-      description="Length of event 3 along the road (not used by a step)">
+      description="Length of event 3 along the road (not used by a step); a block's from edge to edge">
     <Real unit="m" min="0.01" max="100" start="0.5"/>
   </ScalarVariable>
   <ScalarVariable name="event3_height" valueReference="23" causality="parameter" variability="fixed"
-      description="Height of a bump or step (negative: a step down), depth of a pothole, for event 3">
+      description="Height of a bump, step or block (negative: a step down, a trench), depth of a pothole, for event 3">
     <Real unit="m" min="-1" max="1" start="0.05"/>
   </ScalarVariable>
   <ScalarVariable name="event3_tracks" valueReference="24" causality="parameter" variability="fixed"
       description="Which wheel tracks event 3 lies on: 0 = both, 1 = left only, 2 = right only">
     <Integer min="0" max="2" start="0"/>
+  </ScalarVariable>
+  <ScalarVariable name="enveloping" valueReference="25" causality="parameter" variability="fixed"
+      description="q1-q4: the road under a point of each wheel (none), or the effective road height of the tandem elliptical cam of cam_a, cam_b, cam_c and cam_spacing (tandemCam)">
+    <Enumeration declaredType="Enveloping" start="1"/>
+  </ScalarVariable>
+  <ScalarVariable name="cam_a" valueReference="26" causality="parameter" variability="fixed"
+      description="Half length a_e of each of the tandem cam's two cams (x/a_e)^c_e + (z/b_e)^c_e = 1 (default: a 315/80R22.5 truck tyre); with enveloping = tandemCam">
+    <Real unit="m" min="0.05" max="2" start="0.6"/>
+  </ScalarVariable>
+  <ScalarVariable name="cam_b" valueReference="27" causality="parameter" variability="fixed"
+      description="Half height b_e of each cam; with enveloping = tandemCam">
+    <Real unit="m" min="0.05" max="2" start="0.54"/>
+  </ScalarVariable>
+  <ScalarVariable name="cam_c" valueReference="28" causality="parameter" variability="fixed"
+      description="Exponent c_e of the cams' shape (2: ellipses; larger: squarer); with enveloping = tandemCam">
+    <Real unit="1" min="1" max="10" start="1.8"/>
+  </ScalarVariable>
+  <ScalarVariable name="cam_spacing" valueReference="29" causality="parameter" variability="fixed"
+      description="Spacing l_s of the two cams along the road, less than 2 cam_a (the effective height is the mean of theirs); with enveloping = tandemCam">
+    <Real unit="m" min="0.01" max="1" start="0.18"/>
   </ScalarVariable>
   </ModelVariables>
 

@@ -68,8 +68,9 @@ fn real_parameter(params: &mut Params, vr: u32) -> Option<&mut f64> {
     params.real(vr)
 }
 
+/// Integer and Enumeration parameters, which FMI 2.0 sets alike.
 fn integer_parameters() -> impl Iterator<Item = u32> {
-    VARIABLES.iter().filter(|v| v.value_type == ValueType::Integer).map(|v| v.vr)
+    VARIABLES.iter().filter(|v| matches!(v.value_type, ValueType::Integer | ValueType::Enumeration)).map(|v| v.vr)
 }
 
 /// Refuses a restored value outside its declared range.
@@ -150,6 +151,16 @@ fn read_configuration(input: &mut Reader) -> ModelResult<(Params, f64, f64)> {
     Ok((params, checked(vr::SPEED, speed)?, acceleration))
 }
 
+impl RoadProfile {
+    /// The road the parameters make, read before the run (built once, dropped by any change).
+    fn preview(&mut self) -> ModelResult<&mut Road> {
+        if self.preview.is_none() {
+            self.preview = Some(self.params.road()?);
+        }
+        Ok(self.preview.as_mut().expect("just built"))
+    }
+}
+
 impl Values for RoadProfile {
     fn get_real(&mut self, vr: u32) -> ModelResult<f64> {
         if let Some(value) = parameter(&self.params, vr) {
@@ -159,7 +170,7 @@ impl Values for RoadProfile {
             vr::SPEED => Ok(self.speed),
             vr::DISTANCE => Ok(0.0),
             _ => match OUTPUTS.iter().position(|&v| v == vr) {
-                Some(i) => Ok(self.preview.get_or_insert_with(|| self.params.road()).wheels(0.0)[i]),
+                Some(i) => Ok(self.preview()?.wheels(0.0)[i]),
                 None => Err(format!("value reference {vr} is not a Real")),
             },
         }
@@ -191,9 +202,10 @@ impl Values for RoadProfile {
     }
 
     fn output_derivative(&mut self, vr: u32) -> ModelResult<f64> {
-        let road = self.preview.get_or_insert_with(|| self.params.road());
+        let speed = self.speed;
+        let road = self.preview()?;
         road.wheels(0.0);
-        output_rate(road, 0.0, self.speed, vr)
+        output_rate(road, 0.0, speed, vr)
     }
 
     fn directional_derivative(&mut self, unknowns: &[u32], _knowns: &[u32], _dv: &[f64]) -> ModelResult<Vec<f64>> {
@@ -220,7 +232,10 @@ impl Model for RoadProfile {
     }
 
     fn start(&mut self) -> ModelResult<Drive> {
-        let road = self.preview.take().unwrap_or_else(|| self.params.road());
+        let road = match self.preview.take() {
+            Some(road) => road,
+            None => self.params.road()?,
+        };
         let mut drive = Drive {
             params: self.params.clone(),
             speed: self.speed,
@@ -322,7 +337,7 @@ impl Values for Drive {
         let samples = flat.chunks(2).map(|p| [p[0], p[1]]).collect();
         let rngs: [Rng; 2] = rngs.try_into().unwrap();
         let state = ProfileState { rngs, processes, first, samples };
-        let mut road = params.road();
+        let mut road = params.road()?;
         road.profile = Profile::from_state(road.profile.class(), params.lr_correlation, state)?;
         let drive = Drive { params, speed, acceleration, distance, compensation, road, wheels: None };
         // Every road the FMU keeps has read both axles at the current position: a window

@@ -1,9 +1,9 @@
 //! RoadProfile's parameters, the road they make, and where on it a vehicle may be.
 
-use crate::variables::vr;
+use crate::variables::{vr, Enveloping};
 use fmi2::ModelResult;
 use road::profile::ORIGIN;
-use road::{Event, EventKind, Profile, Road, RoadClass, MAX_DISTANCE};
+use road::{Event, EventKind, Profile, Road, RoadClass, TandemCam, MAX_DISTANCE};
 
 /// The most one step may advance the road, m (10 km). A step's work is generating the grid it
 /// passes over, 50 ns a point every 2 cm, so this bounds a step to 5e5 points (about 25 ms);
@@ -58,15 +58,22 @@ pub struct Params {
     pub event3_position: f64,
     pub event3_length: f64,
     pub event3_height: f64,
+    pub cam_a: f64,
+    pub cam_b: f64,
+    pub cam_c: f64,
+    pub cam_spacing: f64,
     pub road_class: i32,
     pub seed: i32,
     pub event_kinds: [i32; 3],
     pub event_tracks: [i32; 3],
+    pub enveloping: i32,
 }
 
 impl Default for Params {
-    /// VehicleCargo's wheelbase (L1 + L2), an independent class-B road, no events.
+    /// VehicleCargo's wheelbase (L1 + L2), an independent class-B road, no events, point tyres
+    /// (the cam's size that of a 315/80R22.5 truck tyre).
     fn default() -> Self {
+        let [cam_a, cam_b, cam_c, cam_spacing] = road::cam::DEFAULT;
         Params {
             wheelbase: 6.5,
             lr_correlation: 0.0,
@@ -79,10 +86,15 @@ impl Default for Params {
             event3_position: 100.0,
             event3_length: 0.5,
             event3_height: 0.05,
+            cam_a,
+            cam_b,
+            cam_c,
+            cam_spacing,
             road_class: 2,
             seed: 1,
             event_kinds: [0; 3],
             event_tracks: [0; 3],
+            enveloping: Enveloping::None as i32,
         }
     }
 }
@@ -108,6 +120,10 @@ impl Params {
             vr::EVENT3_POSITION => &mut self.event3_position,
             vr::EVENT3_LENGTH => &mut self.event3_length,
             vr::EVENT3_HEIGHT => &mut self.event3_height,
+            vr::CAM_A => &mut self.cam_a,
+            vr::CAM_B => &mut self.cam_b,
+            vr::CAM_C => &mut self.cam_c,
+            vr::CAM_SPACING => &mut self.cam_spacing,
             _ => return None,
         })
     }
@@ -126,6 +142,7 @@ impl Params {
                     1 => EventKind::Bump,
                     2 => EventKind::Pothole,
                     3 => EventKind::Step,
+                    4 => EventKind::Block,
                     _ => return None,
                 };
                 Some(Event { kind, position, length, height, left: tracks != 2, right: tracks != 1 })
@@ -133,15 +150,25 @@ impl Params {
             .collect()
     }
 
-    pub fn road(&self) -> Road {
+    /// The road the parameters make, or why the cam's size makes none (each size is within its
+    /// range, checked as it is set, but two of them may not fit: a spacing of at least twice
+    /// the half length).
+    pub fn road(&self) -> ModelResult<Road> {
         let class = RoadClass::from_number(self.road_class.into()).expect("the range of road_class is checked");
-        Road::new(Profile::new(class, self.seed as u64, self.lr_correlation), self.events(), self.wheelbase)
+        let road = Road::new(Profile::new(class, self.seed as u64, self.lr_correlation), self.events(), self.wheelbase);
+        match Enveloping::from_value(self.enveloping).expect("the range of enveloping is checked") {
+            Enveloping::None => Ok(road),
+            Enveloping::TandemCam => {
+                Ok(road.enveloped(TandemCam::new(self.cam_a, self.cam_b, self.cam_c, self.cam_spacing)?))
+            }
+        }
     }
 
     pub fn integer(&mut self, vr: u32) -> Option<&mut i32> {
         match vr {
             vr::ROAD_CLASS => Some(&mut self.road_class),
             vr::SEED => Some(&mut self.seed),
+            vr::ENVELOPING => Some(&mut self.enveloping),
             _ => EVENT_KINDS
                 .iter()
                 .position(|&v| v == vr)

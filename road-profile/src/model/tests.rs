@@ -122,7 +122,7 @@ fn a_long_step_is_refused_at_once_and_the_longest_allowed_holds_one_wheelbase() 
 /// driving would take 1000 steps of 10 km).
 fn near_the_end(position: f64) -> Drive {
     let mut m = RoadProfile::new().start().unwrap();
-    let mut road = m.params.road();
+    let mut road = m.params.road().unwrap();
     let first = ((position - m.params.wheelbase - ORIGIN) / SPACING).floor() as u64;
     let state = ProfileState {
         rngs: [Rng::new(1, 0), Rng::new(1, 1)],
