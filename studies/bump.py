@@ -39,6 +39,12 @@ BUMPS: dict[str, dict[str, Any]] = {
     "hump": dict(height=0.075, length=3.7, title="road hump, 7.5 cm high, 3.7 m long"),
     "bump": dict(height=0.075, length=0.5, title="speed bump, 7.5 cm high, 0.5 m long"),
 }
+# A bump's "kind" is RoadProfile's event kind (1, the raised cosine, unless it says otherwise; 4 is
+# a block with vertical edges) and its "enveloping" the tyres' (1 point tyres unless it says
+# otherwise; 2 the tandem elliptical cam, docs/model.md "Tyres that envelop"). With the cam the
+# road's response to the bump alone is no longer exact superposition: the cam envelops the
+# bump and the roughness together.
+EVENT_KIND, ENVELOPING = 1, 1
 POSITION = 5.0          # m: where the bump starts, ahead of the front axle's start
 AFTER = 4.0             # s simulated after the rear wheels leave the bump
 WINDOW = 5.0            # s: RMS window, from 0.5 s before the front wheels reach the bump
@@ -59,9 +65,9 @@ def crossing(ssp, speed_kmh, suspension, bump, h=H, with_bump=True, nonlinear=Fa
     wheelbase = rs.typed(*rs.bindings(ssp)["RoadProfile"]["wheelbase"])
     duration = (POSITION + bump["length"] + wheelbase) / v + AFTER
     n = int(np.ceil(duration / h))
-    road = {"RoadProfile.speed": float(v)}
+    road = {"RoadProfile.speed": float(v), "RoadProfile.enveloping": bump.get("enveloping", ENVELOPING)}
     if with_bump:
-        road.update({"RoadProfile.event1_kind": 1, "RoadProfile.event1_position": POSITION,
+        road.update({"RoadProfile.event1_kind": bump.get("kind", EVENT_KIND), "RoadProfile.event1_position": POSITION,
                      "RoadProfile.event1_length": bump["length"], "RoadProfile.event1_height": bump["height"],
                      "RoadProfile.event1_tracks": 0})
     q = rs.road_alone(ssp, n, h, overrides=road)
@@ -274,6 +280,12 @@ and cargo stay in contact, which a real one does not.
         parts.append(f"## {spec['title'].capitalize()}\n\n{table(results, b)}\n\n"
                      f"Air against leaf, upper cargo, at {speeds} km/h: peak {pct(change(results, b, 'peak'))}, "
                      f"RMS {pct(change(results, b, 'rms'))}, VDV {pct(change(results, b, 'vdv'))}.\n")
+    extra = [spec["title"] for spec in BUMPS.values() if spec.get("kind", EVENT_KIND) != EVENT_KIND]
+    if extra or any(spec.get("enveloping", ENVELOPING) != ENVELOPING for spec in BUMPS.values()):
+        parts.append("This run was asked for more than the two bumps above (`--block`, `--enveloping`): "
+                     + "; ".join(extra or ["the same bumps"]) + ". Where the title says so, the tyres are the "
+                     "tandem elliptical cam (docs/model.md, \"Tyres that envelop\"), and the bump alone is the "
+                     "difference of two runs with the cam, which envelops the bump and the roughness together.\n")
     parts.append("![Upper cargo layer and floor under the cargo over the bumps](figures/bump_time_series.png)\n")
     parts.append(findings(results))
     if nonlinear:
@@ -349,7 +361,19 @@ def main(argv=None):
     parser.add_argument("--docs", default=str(rs.ROOT / "docs"), help="where bump.md and figures/ go")
     parser.add_argument("--ssp", default=rs.ssp_file())
     parser.add_argument("--step", type=float, default=H)
+    parser.add_argument("--block", action="append", default=[], metavar="HEIGHT:LENGTH",
+                        help="also cross a block of HEIGHT and LENGTH m with vertical edges (RoadProfile's "
+                             "event kind 4) across the road (repeatable)")
+    parser.add_argument("--enveloping", choices=("none", "tandemCam"), default="none",
+                        help="the tyres: the road under a point (none) or the tandem elliptical cam")
     args = parser.parse_args(argv)
+    for text in args.block:
+        height, length = map(float, text.split(":"))
+        BUMPS[f"block {text}"] = dict(kind=4, height=height, length=length,
+                                      title=f"block, {100 * height:g} cm high, {length:g} m long, vertical edges")
+    if args.enveloping == "tandemCam":
+        for spec in BUMPS.values():
+            spec.update(enveloping=2, title=spec["title"] + ", tyres enveloping it (tandem cam)")
     started = time.perf_counter()
     results = study(args.ssp, args.step)
     nonlinear = {(b, s): nonlinear_response(args.ssp, s, BUMPS[b], args.step) for b in BUMPS for s in SPEEDS_KMH}

@@ -37,13 +37,35 @@ class EngineError(RuntimeError):
 class Road:
     """The road crate's road under the four wheels: class A..H, seed, speed (m/s), left/right
     coherence (a correlation in [0, 1], or "isotropic": two lines 1.9 m apart on one isotropic
-    surface), wheelbase (m; None: the FMU's L1 + L2)."""
+    surface), wheelbase (m; None: the FMU's L1 + L2); events on it, each (kind: bump, pothole,
+    step or block; position, length, height in m; tracks: both, left or right), as RoadProfile's;
+    and what the wheels feel: "none" (the road under a point) or "tandem-cam" (the tandem
+    elliptical cam of docs/model.md, "Tyres that envelop", with its default sizes or
+    "tandem-cam A B C SPACING")."""
     road_class: str
     seed: int
     speed: float
     correlation: float | str = 0.0
     wheelbase: float | None = None
+    events: Sequence[tuple[str, float, float, float, str]] = ()
+    enveloping: str = "none"
 
+
+
+def event_option(text: str) -> tuple[str, float, float, float, str]:
+    """A Road event from the command line's KIND:POSITION:LENGTH:HEIGHT[:TRACKS] (the engine
+    checks the kind, the tracks and the ranges)."""
+    kind, *rest = text.split(":")
+    tracks = rest.pop() if len(rest) == 4 else "both"
+    if len(rest) != 3:
+        raise ValueError(f"{text!r}: an event is KIND:POSITION:LENGTH:HEIGHT[:TRACKS]")
+    position, length, height = map(float, rest)
+    return kind, position, length, height, tracks
+
+
+def enveloping_option(text: str) -> str:
+    """A Road's enveloping from the command line's none or tandem-cam[:A:B:C:SPACING]."""
+    return " ".join(text.split(":"))
 
 
 def _coherence_word(coherence: float | str) -> str:
@@ -84,6 +106,9 @@ class Case:
             r = self.inputs
             wheelbase = "" if r.wheelbase is None else f" {float(r.wheelbase)!r}"
             lines.append(f"road {r.road_class} {int(r.seed)} {float(r.speed)!r} {_coherence_word(r.correlation)}{wheelbase}")
+            lines += [f"event {kind} {float(p)!r} {float(l)!r} {float(z)!r} {tracks}" for kind, p, l, z, tracks in r.events]
+            if r.enveloping != "none":
+                lines.append(f"enveloping {r.enveloping}")
         elif self.inputs is not None:
             lines.append(f"inputs {_path_word(self.inputs)}")
         if self.psd:

@@ -6,7 +6,7 @@
 mod common;
 
 use xtask::cosim::{self, Fmu, Run, Value};
-use xtask::engine::{Case, Engine, Inputs, RoadCase};
+use xtask::engine::{surface, Case, Engine, Inputs, RoadCase};
 
 const H: f64 = 0.0025;
 const STEPS: usize = 1200;
@@ -23,6 +23,7 @@ fn road_case(suspension: i32) -> Case {
         speed: 20.0,
         coherence: road::Coherence::Correlation(0.0),
         wheelbase: None,
+        surface: Default::default(),
     };
     let mut case = Case::new("c", H, STEPS, &OUTPUTS, Inputs::Road(road));
     case.starts.push(("rearSuspension".into(), Value::Integer(suspension)));
@@ -84,4 +85,32 @@ fn a_failed_case_is_an_error_and_the_next_case_runs_on_a_new_instance() {
     let again = engine.run(&road_case(1)).unwrap();
     assert_eq!(again.instance_run, 1, "a new instance after the failure");
     assert_eq!(again.columns, good.columns);
+}
+
+/// A block on the road, and the tandem cam, are other roads: the engine keeps a road per
+/// surface (a run with the cam after one without gets the cam's inputs, not the kept ones), and
+/// the cam meets the block earlier and lower than a point does.
+#[test]
+fn events_and_the_cam_make_roads_of_their_own() {
+    let fmu = truck();
+    let mut engine = Engine::new(&fmu);
+    let with = |events: &[&str], cam: bool| {
+        let mut case = road_case(1);
+        let Inputs::Road(road) = &mut case.inputs else { unreachable!() };
+        road.surface.events =
+            events.iter().map(|e| surface::event(&e.split(' ').collect::<Vec<_>>()).unwrap()).collect();
+        road.surface.cam = cam.then(|| surface::enveloping(&["tandem-cam"]).unwrap().unwrap());
+        case
+    };
+    let plain = engine.run(&with(&[], false)).unwrap();
+    let block = ["block 5 0.3 0.12 left"];
+    let point = engine.run(&with(&block, false)).unwrap();
+    let cam = engine.run(&with(&block, true)).unwrap();
+    assert_eq!(engine.run(&with(&block, false)).unwrap().inputs, point.inputs, "the kept road");
+    // The front-left wheel reaches the block's edge at 5 m: step 100 at 20 m/s and 2.5 ms.
+    let lift = |run: &xtask::engine::Outcome, k: usize| run.inputs[k][0] - plain.inputs[k][0];
+    assert_eq!((lift(&point, 99), lift(&point, 100)), (0.0, 0.12));
+    assert!(lift(&cam, 98) > 0.01 && lift(&cam, 100) < 0.12, "{} {}", lift(&cam, 98), lift(&cam, 100));
+    assert!(plain.inputs.iter().zip(&point.inputs).all(|(a, b)| a[1] == b[1]), "the right track has no block");
+    assert_ne!(cam.columns, point.columns);
 }

@@ -4,11 +4,11 @@ use std::path::PathBuf;
 
 use road::{Coherence, RoadClass};
 
-use super::Analysis;
+use super::{Analysis, Surface};
 pub use crate::cosim::Value;
 
 /// The road of the `road` crate under the four wheels, the front axle at speed·t_k.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct RoadCase {
     pub class: RoadClass,
     pub seed: u64,
@@ -18,6 +18,8 @@ pub struct RoadCase {
     pub coherence: Coherence,
     /// Front to rear axle, m; `None`: the FMU's own L1 + L2, read in initialization mode.
     pub wheelbase: Option<f64>,
+    /// Events on the road, and the tyres' cam.
+    pub surface: Surface,
 }
 
 /// What the inputs `q1..q4` hold over each step.

@@ -16,7 +16,9 @@ pub mod protocol;
 mod roads;
 mod run;
 pub mod serve;
+pub mod surface;
 
 pub use analysis::{Analysis, OutputMetrics};
 pub use case::{Case, Inputs, RoadCase, Value};
 pub use run::{Engine, Outcome};
+pub use surface::Surface;

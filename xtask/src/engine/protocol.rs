@@ -6,7 +6,7 @@
 use std::fs;
 use std::path::PathBuf;
 
-use super::{Case, Inputs, Outcome, RoadCase, Value};
+use super::{surface, Case, Inputs, Outcome, RoadCase, Value};
 
 /// A case whose lines were refused: its id (if it had one before the bad line) and why.
 #[derive(Debug, PartialEq)]
@@ -48,6 +48,14 @@ pub fn read_case(lines: &mut impl Iterator<Item = std::io::Result<String>>) -> R
     }
 }
 
+/// The case's road, which an `event` or `enveloping` line follows.
+fn road(case: &mut Case) -> Result<&mut RoadCase, String> {
+    match &mut case.inputs {
+        Inputs::Road(road) => Ok(road),
+        _ => Err("no road line before it".into()),
+    }
+}
+
 fn apply(case: &mut Case, keyword: &str, args: &[&str]) -> Result<(), String> {
     let number = |text: &str| text.parse::<f64>().map_err(|e| format!("{text:?}: {e}"));
     let count = |text: &str| text.parse::<usize>().map_err(|e| format!("{text:?}: {e}"));
@@ -84,8 +92,11 @@ fn apply(case: &mut Case, keyword: &str, args: &[&str]) -> Result<(), String> {
                 speed: number(speed)?,
                 coherence: coherence.parse()?,
                 wheelbase: wheelbase.first().map(|w| number(w)).transpose()?,
+                surface: Default::default(),
             })
         }
+        ("event", words) => road(case)?.surface.events.push(surface::event(words)?),
+        ("enveloping", words) => road(case)?.surface.cam = surface::enveloping(words)?,
         ("inputs", [path]) => case.inputs = Inputs::Table(read_rows(path)?),
         ("psd", [segment, names @ ..]) => {
             case.analysis.segment = count(segment)?;
@@ -228,6 +239,11 @@ mod tests {
         assert_eq!((road.class.to_string(), road.seed, road.speed, road.wheelbase), ("C".into(), 3, 25.0, Some(6.5)));
         assert_eq!((case.analysis.psd, case.analysis.segment, case.analysis.bands), (vec![0], 256, vec![(1.0, 20.0)]));
         assert!(read_case(&mut input).unwrap_err().error.contains("no `run`"));
+        let text = "case e\noutputs a\nroad B 1 20 0\nevent block 5 0.3 0.12 left\nevent bump 9 0.5 0.05\nenveloping tandem-cam\nrun\n";
+        let Inputs::Road(road) = read_case(&mut lines(text)).unwrap().unwrap().inputs else { panic!("no road") };
+        let events: Vec<_> = road.surface.events.iter().map(|e| (e.kind, e.position, e.right)).collect();
+        assert_eq!(events, [(road::EventKind::Block, 5.0, false), (road::EventKind::Bump, 9.0, true)]);
+        assert!(road.surface.cam.is_some());
         let isotropic = read_case(&mut lines("case i\noutputs a\nroad B 1 20 isotropic\nrun\n")).unwrap().unwrap();
         assert!(matches!(
             isotropic.inputs,
@@ -244,6 +260,8 @@ mod tests {
             "road Z 1 20 0",
             "road B 1 20 1.5",
             "road B 1 20 anisotropic",
+            "event block 5 0.3 0.12",
+            "enveloping tandem-cam",
             "psd 256 nowhere",
             "bogus 1",
             "boolean x 1",

@@ -8,15 +8,15 @@ use std::rc::Rc;
 
 use road::{Coherence, Profile, Road};
 
-use super::RoadCase;
+use super::{RoadCase, Surface};
 
 /// How many bytes of road inputs an engine keeps (the oldest roads go first): 64 roads of
 /// 120,000 steps, or a 2,000-run grid's worth at a few roads per worker.
 const BUDGET_BYTES: usize = 256 << 20;
 
 /// What decides a road's inputs, exactly (the speed, correlation and wheelbase by their bits;
-/// an isotropic road's correlation is `None`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// an isotropic road's correlation is `None`; the surface's events and cam as they are).
+#[derive(Debug, Clone, PartialEq)]
 struct Key {
     class: i64,
     seed: u64,
@@ -24,6 +24,7 @@ struct Key {
     correlation: Option<u64>,
     wheelbase: u64,
     step: u64,
+    surface: Surface,
 }
 
 #[derive(Default)]
@@ -46,15 +47,18 @@ impl Roads {
             },
             wheelbase: wheelbase.to_bits(),
             step: step.to_bits(),
+            surface: spec.surface.clone(),
         };
         if let Some((_, rows)) = self.kept.iter().find(|(k, rows)| *k == key && rows.len() > steps) {
             return Rc::clone(rows);
         }
-        let mut road = Road::new(Profile::with(spec.class, spec.seed, spec.coherence), Vec::new(), wheelbase);
+        let profile = Profile::with(spec.class, spec.seed, spec.coherence);
+        let mut road = Road::new(profile, spec.surface.events.clone(), wheelbase);
+        road.cam = spec.surface.cam.clone();
         let rows: Rc<Vec<[f64; 4]>> =
             Rc::new((0..=steps).map(|k| road.wheels(spec.speed * (k as f64 * step))).collect());
         self.kept.retain(|(k, _)| *k != key);
-        self.kept.push_back((key, Rc::clone(&rows)));
+        self.kept.push_back((key.clone(), Rc::clone(&rows)));
         while self.kept.iter().map(|(_, rows)| rows.len() * 32).sum::<usize>() > BUDGET_BYTES && self.kept.len() > 1 {
             self.kept.pop_front();
         }

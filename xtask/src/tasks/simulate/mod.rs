@@ -77,8 +77,14 @@ pub fn run(args: &[String]) -> Result<()> {
 fn simulate(engine: &mut Engine, suspension: Suspension, options: &Options) -> Result<Trace> {
     let steps = options.steps()?;
     let spec = options.road;
-    let road =
-        RoadCase { class: spec.class, seed: spec.seed, speed: spec.speed, coherence: spec.coherence, wheelbase: None };
+    let road = RoadCase {
+        class: spec.class,
+        seed: spec.seed,
+        speed: spec.speed,
+        coherence: spec.coherence,
+        wheelbase: None,
+        surface: options.surface.clone(),
+    };
     let mut case = Case::new(suspension.name(), options.step, steps, &options.columns, Inputs::Road(road));
     case.starts.push((Suspension::VARIABLE.into(), Value::Integer(suspension.value())));
     case.starts.extend(options.settings.iter().map(|setting| (setting.name.into(), setting.value)));

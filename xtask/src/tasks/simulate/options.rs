@@ -7,6 +7,7 @@ use fmi2::{Causality, ValueType, Variable};
 use vehicle_cargo::package::VARIABLES;
 
 use crate::cosim::Value;
+use crate::engine::{surface, Surface};
 use crate::model::{Suspension, OUTPUTS};
 use crate::{paths, Result};
 use road::{Coherence, RoadClass};
@@ -29,6 +30,14 @@ options:
   --road-class C          ISO 8608 class A...H (default B)
   --seed N                road seed (default 1)
   --coherence C           left/right tracks: a correlation in [0, 1] or isotropic (default 0)
+  --event KIND:POSITION:LENGTH:HEIGHT[:TRACKS]
+                          an event on the road (repeatable), as RoadProfile's: KIND bump,
+                          pothole, step or block (vertical edges), m, TRACKS both (default),
+                          left or right; e.g. --event block:5:0.3:0.12
+  --enveloping none|tandem-cam[:A:B:C:SPACING]
+                          what the wheels feel: the road under a point (default), or the tandem
+                          elliptical cam's effective height (sizes in m, m, 1, m; default
+                          0.6:0.54:1.8:0.18, RoadProfile's cam_a ... cam_spacing)
   --suspension air|leaf|both   (default both)
   --set NAME=VALUE        set the parameter NAME before initialization (repeatable; any
                           parameter but rearSuspension, which --suspension sets; enumerations
@@ -123,6 +132,8 @@ pub struct Options {
     pub fmu: Option<PathBuf>,
     pub out: PathBuf,
     pub psd: Option<Psd>,
+    /// `--event` and `--enveloping`.
+    pub surface: Surface,
 }
 
 /// What `--psd` computes: the Grms band, the Welch segment and the profile to compare with.
@@ -148,6 +159,7 @@ pub fn parse(args: &[String]) -> Result<Option<Options>> {
         fmu: None,
         out: paths::target_dir().join("simulate"),
         psd: None,
+        surface: Surface::default(),
     };
     let (mut psd, mut band, mut segment, mut profile) = (false, (1.0, 100.0), None, None);
     let mut args = args.iter();
@@ -182,6 +194,8 @@ pub fn parse(args: &[String]) -> Result<Option<Options>> {
             "--decimate" => options.decimate = value.parse().map_err(|e| invalid(&e))?,
             "--fmu" => options.fmu = Some(PathBuf::from(&value)),
             "--out" => options.out = PathBuf::from(&value),
+            "--event" => options.surface.events.push(surface::event(&split(&value)).map_err(|e| invalid(&e))?),
+            "--enveloping" => options.surface.cam = surface::enveloping(&split(&value)).map_err(|e| invalid(&e))?,
             "--band" => (psd, band) = (true, self::band(&value).map_err(|e| invalid(&e))?),
             "--segment" => (psd, segment) = (true, Some(number()?)),
             "--profile" => (psd, profile) = (true, Some(self::profile(&value).map_err(|e| invalid(&e))?)),
@@ -280,6 +294,11 @@ fn item(variable: &Variable, value: &str) -> std::result::Result<i32, String> {
     }
 }
 
+/// The words of `A:B:…`.
+fn split(text: &str) -> Vec<&str> {
+    text.split(':').collect()
+}
+
 /// `LO:HI` in Hz, 0 < LO < HI.
 fn band(text: &str) -> std::result::Result<(f64, f64), String> {
     let (lo, hi) = text.split_once(':').ok_or("expected LO:HI in Hz")?;
@@ -365,6 +384,27 @@ mod tests {
         assert_eq!(options.columns, ["h_rl", "floor_acc_z", "body_z"]);
         assert_eq!(options.decimate, 4);
         assert_eq!(options.fmu.as_deref(), Some(Path::new("/tmp/V.fmu")));
+    }
+
+    #[test]
+    fn events_and_enveloping_go_to_the_road() {
+        let options = parse(&args("--event block:5:0.3:0.12 --event=step:40:0.5:-0.05:right --enveloping tandem-cam"))
+            .unwrap()
+            .unwrap();
+        let kinds: Vec<_> = options.surface.events.iter().map(|e| (e.kind, e.position, e.left, e.right)).collect();
+        assert_eq!(kinds, [(road::EventKind::Block, 5.0, true, true), (road::EventKind::Step, 40.0, false, true)]);
+        assert!(options.surface.cam.is_some());
+        assert_eq!(parse(&[]).unwrap().unwrap().surface, Surface::default());
+        for (bad, says) in [
+            ("--event block:5:0.3", "--event block:5:0.3: an event is KIND"),
+            ("--event wall:5:0.3:0.1", "no event"),
+            ("--enveloping tandem-cam:0.1:0.5:2:0.2", "cam_spacing = 0.2 m is not below twice cam_a"),
+            ("--enveloping tandem-cam:nan:0.5:2:0.2", "cam_a = NaN"),
+            ("--enveloping round", "none or tandem-cam"),
+        ] {
+            let error = parse(&args(bad)).unwrap_err().to_string();
+            assert!(error.contains(says), "{bad}: {error}");
+        }
     }
 
     #[test]
