@@ -239,3 +239,32 @@ fn every_real_parameter_has_its_own_field_with_the_start_value() {
         assert_eq!(*params.real(vr).unwrap(), 1000.0 + k as f64, "{name} shares a field");
     }
 }
+
+/// The cam's ranges in the XML are the road crate's bounds of a cam: what the FMU takes as it
+/// is set is what the crate builds a cam of (only the spacing against the half length is left
+/// to initialization).
+#[test]
+fn the_cam_s_ranges_are_the_road_crate_s() {
+    use road::cam::{EXPONENT, HALF_HEIGHT, HALF_LENGTH, SPACING};
+    for (vr, bounds) in
+        [(vr::CAM_A, HALF_LENGTH), (vr::CAM_B, HALF_HEIGHT), (vr::CAM_C, EXPONENT), (vr::CAM_SPACING, SPACING)]
+    {
+        let v = &VARIABLES[vr as usize];
+        assert_eq!((v.min.unwrap(), v.max.unwrap()), bounds, "{}", v.name);
+    }
+}
+
+/// With the cam, a run to the end of the road reads the cams' road up to its end and no
+/// further: the last level stands beyond it.
+#[test]
+fn the_cam_reads_no_road_past_its_end() {
+    let mut m = near_the_end(MAX_DISTANCE - 10.0);
+    m.params.enveloping = crate::variables::Enveloping::TandemCam as i32;
+    let profile = m.road.profile.clone();
+    m.road = m.params.road().unwrap();
+    m.road.profile = profile;
+    m.do_step(10.0 / m.speed).unwrap();
+    assert_eq!(m.position(), MAX_DISTANCE);
+    assert!(m.wheels().iter().all(|q| q.is_finite()));
+    assert!(m.output_derivative(vr::Q1).unwrap().is_finite());
+}
