@@ -91,17 +91,22 @@ impl Road {
     fn rates(&mut self, x: f64) -> [f64; 2] {
         let Some((envelopes, points)) = self.envelopes(x) else { return slope(&mut self.profile, &self.events, x) };
         let Road { profile, events, cam: Some(cam), .. } = self else { unreachable!("envelopes come from a cam") };
-        let slopes: Vec<[f64; 2]> = points.iter().map(|&p| slope(profile, events, p.min(MAX_DISTANCE))).collect();
+        let slopes: Vec<[f64; 2]> = points.iter().map(|&p| slope(profile, events, p)).collect();
         [0, 1].map(|side| cam.rate(x, &envelopes[side], |i| slopes[i][side]))
     }
 
     /// The cam's envelopes of both tracks for a wheel at `x` and the points it read (none
     /// without a cam). The road ends at [`MAX_DISTANCE`]: a cam reaching past it reads its
-    /// last level.
+    /// last level there.
     fn envelopes(&mut self, x: f64) -> Option<([cam::Envelope; 2], Vec<f64>)> {
         let Road { profile, events, cam: Some(cam), .. } = self else { return None };
-        let points: Vec<f64> = cam.points(x).collect();
-        let heights: Vec<[f64; 2]> = points.iter().map(|&p| elevation(profile, events, p.min(MAX_DISTANCE))).collect();
+        let points: Vec<f64> = cam.points(x).map(|p| p.min(MAX_DISTANCE)).collect();
+        let heights: Vec<[f64; 2]> = (profile.at_each(&points).into_iter().zip(&points))
+            .map(|([left, right], &p)| {
+                let event = |track| events.iter().map(|e| e.elevation(p, track)).sum::<f64>();
+                [left + event(Track::Left), right + event(Track::Right)]
+            })
+            .collect();
         let envelopes = [Track::Left, Track::Right].map(|track| {
             let side = track as usize;
             let edges: Vec<(f64, f64)> = events

@@ -246,6 +246,23 @@ impl Profile {
         [a[0] + fraction * (b[0] - a[0]), a[1] + fraction * (b[1] - a[1])]
     }
 
+    /// [`Profile::at`] of each of `xs`, the grid generated once for all (a tyre that envelops
+    /// the road reads a few hundred points a wheel, four times as fast so).
+    pub fn at_each(&mut self, xs: &[f64]) -> Vec<[f64; 2]> {
+        let furthest = Self::locate(xs.iter().fold(f64::MIN, |a, &b| a.max(b))).0;
+        self.generate_to(furthest.max(self.state.first), 0);
+        let first = self.state.first;
+        let samples = self.state.samples.make_contiguous();
+        let read = |x: f64| {
+            let (index, fraction) = Self::locate(x);
+            let (index, fraction) = if index < first { (first, 0.0) } else { (index, fraction) };
+            let k = (index - first) as usize;
+            let (a, b) = (samples[k], samples[k + 1]);
+            [a[0] + fraction * (b[0] - a[0]), a[1] + fraction * (b[1] - a[1])]
+        };
+        xs.iter().map(|&x| read(x)).collect()
+    }
+
     /// d/dx of both tracks at distance `x`: the slope of the grid segment that starts at or
     /// before `x` (the right derivative of the linear interpolation: at a grid point, the
     /// segment ahead, which is where a vehicle moving forward goes next).
@@ -305,6 +322,19 @@ mod tests {
     use super::*;
     use crate::class::N0;
     use crate::isotropic::{BLOCK, TRACK_WIDTH};
+
+    /// Reading many points at once reads what reading each does, bit for bit: in any order,
+    /// on grid points, behind the retained grid (its oldest sample) and ahead of it.
+    #[test]
+    fn at_each_reads_what_at_reads() {
+        let mut p = Profile::new(RoadClass::from_number(3).unwrap(), 5, 0.3);
+        p.reach(20.0, 10.0);
+        let xs = [12.345, 10.0, 30.0, 5.0, 19.99, 12.34, 40.0 + 1e-9];
+        let mut each = p.clone();
+        let read: Vec<[f64; 2]> = xs.iter().map(|&x| each.at(x)).collect();
+        assert_eq!(p.at_each(&xs), read);
+        assert_eq!(p.state(), each.state());
+    }
 
     #[test]
     fn the_slope_is_the_interpolation_s_right_derivative() {
