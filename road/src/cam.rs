@@ -12,7 +12,7 @@ use crate::detmath;
 
 /// The spacing of the points where a cam reads the road, m (about): fine enough that the
 /// sampled maximum errs by under 0.1 mm for the default cam, coarse enough that a wheel reads
-/// under 300 points a step.
+/// 277 points a step with it (at most 803, for the longest cam and the shortest spacing).
 const SAMPLE: f64 = 0.005;
 
 /// How close to a read point's height an edge's is taken to be that point, m: the rounding of
