@@ -2,6 +2,7 @@
 //! configuring half ([`VehicleCargo`]: parameters, inputs, the equilibrium they give) is here,
 //! the running half in [`run`]; the FMI layer holds one or the other.
 
+mod enumerations;
 mod parameters;
 mod run;
 mod states;
@@ -10,6 +11,10 @@ pub mod variables;
 use crate::fmi::{Causality, Model, ModelResult, Reader, Values, Variable, Writer};
 use crate::model::{adaptive, dof};
 use crate::model::{Inputs, Integrator, ModelType, Params, Suspension, Valves, OPEN};
+use enumerations::{
+    enumeration, integrator, integrator_item, item, levelling, levelling_item, model_type, model_type_item, suspension,
+    suspension_item,
+};
 use parameters::real_parameter;
 use run::Run;
 use states::Point;
@@ -101,56 +106,6 @@ pub struct VehicleCargo {
     equilibrium: Option<Run>,
 }
 
-/// The physics' meaning of each enumeration item and back, as exhaustive matches: an item
-/// added to the XML does not compile until it means something here.
-fn suspension(item: variables::SuspensionType) -> Suspension {
-    match item {
-        variables::SuspensionType::Air => Suspension::Air,
-        variables::SuspensionType::Leaf => Suspension::Leaf,
-    }
-}
-
-fn suspension_item(suspension: Suspension) -> variables::SuspensionType {
-    match suspension {
-        Suspension::Air => variables::SuspensionType::Air,
-        Suspension::Leaf => variables::SuspensionType::Leaf,
-    }
-}
-
-fn integrator(item: variables::Integrator) -> Integrator {
-    match item {
-        variables::Integrator::Exact => Integrator::Exact,
-        variables::Integrator::Rk4 => Integrator::Rk4,
-        variables::Integrator::Adaptive => Integrator::Adaptive,
-    }
-}
-
-fn integrator_item(integrator: Integrator) -> variables::Integrator {
-    match integrator {
-        Integrator::Exact => variables::Integrator::Exact,
-        Integrator::Rk4 => variables::Integrator::Rk4,
-        Integrator::Adaptive => variables::Integrator::Adaptive,
-    }
-}
-
-fn model_type(item: variables::ModelType) -> ModelType {
-    match item {
-        variables::ModelType::Linear => ModelType::Linear,
-        variables::ModelType::Nonlinear => ModelType::Nonlinear,
-    }
-}
-
-fn model_type_item(model: ModelType) -> variables::ModelType {
-    match model {
-        ModelType::Linear => variables::ModelType::Linear,
-        ModelType::Nonlinear => variables::ModelType::Nonlinear,
-    }
-}
-
-fn item<T>(value: i32, from_value: fn(i32) -> Option<T>) -> ModelResult<T> {
-    from_value(value).ok_or_else(|| format!("{value} is not an item"))
-}
-
 impl Default for Configuration {
     /// Every parameter at its default, the road level, the orifices open.
     fn default() -> Self {
@@ -164,20 +119,6 @@ impl Default for Configuration {
     }
 }
 
-fn levelling(item: variables::Levelling) -> bool {
-    match item {
-        variables::Levelling::Off => false,
-        variables::Levelling::On => true,
-    }
-}
-
-fn levelling_item(on: bool) -> variables::Levelling {
-    match on {
-        false => variables::Levelling::Off,
-        true => variables::Levelling::On,
-    }
-}
-
 /// The calculated parameter `vr`, if it is one that follows from the parameters alone.
 fn calculated(params: &Params, vr: u32) -> Option<f64> {
     match vr {
@@ -188,17 +129,6 @@ fn calculated(params: &Params, vr: u32) -> Option<f64> {
         vr::IC2_PITCH => Some(params.ic_pitch(1)),
         vr::IC2_ROLL => Some(params.ic_roll(1)),
         _ => None,
-    }
-}
-
-/// The enumeration parameter `vr`'s item value.
-fn enumeration(params: &Params, vr: u32) -> ModelResult<i32> {
-    match vr {
-        vr::REARSUSPENSION => Ok(suspension_item(params.rear_suspension) as i32),
-        vr::INTEGRATOR => Ok(integrator_item(params.integrator) as i32),
-        vr::LEVELLING => Ok(levelling_item(params.levelling) as i32),
-        vr::MODELTYPE => Ok(model_type_item(params.model_type) as i32),
-        _ => Err(format!("value reference {vr} is not an Integer")),
     }
 }
 
