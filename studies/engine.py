@@ -73,6 +73,7 @@ class Case:
     comfort: Sequence[str] = ()
     write_inputs: str | None = None
     write_series: str | None = None
+    spectral: bool = False               # the spectral engine: no steps, the stationary response
 
     def text(self) -> str:
         lines = [f"case {self.id}", f"step {float(self.step)!r}", f"steps {int(self.steps)}", f"skip {int(self.skip)}",
@@ -97,6 +98,8 @@ class Case:
             lines.append(f"write-inputs {_path_word(self.write_inputs)}")
         if self.write_series:
             lines.append(f"write-series {_path_word(self.write_series)}")
+        if self.spectral:
+            lines.append("spectral")
         return "\n".join(lines + ["run", ""])
 
 

@@ -1,6 +1,10 @@
-"""Running a plan: serially in this process, on a LocalCluster, or on an existing Dask cluster.
+"""Running a plan: serially in this process, on one native engine per core of this machine, or
+on an existing Dask cluster.
 
-Every run is one task (`runner.run_task`), submitted with `retries=` so that a task whose
+On this machine (no scheduler) a pool of threads of this process each hands its runs to an
+engine process of its own, started by its first run and kept to the end: the workers start
+once, and nothing but the runs is paid for (a LocalCluster's processes took seconds to start and
+to register the FMU). On a cluster every run is one task (`runner.run_task`), submitted with `retries=` so that a task whose
 attempt raised runs again; a task whose worker died (a crash, the OOM killer, a lost machine) is
 rescheduled by the scheduler on another worker anyway (up to distributed's
 `scheduler.allowed-failures`, 3 by default). At most a window of tasks is in flight, the longest
@@ -8,6 +12,7 @@ runs first, so that a sweep of any size keeps the scheduler light and the worker
 Rows are written as part files every `batch` rows or `flush_seconds`, and once more when the
 sweep ends or is interrupted; then the parts are consolidated into results.parquet.
 """
+import concurrent.futures
 import math
 import os
 import pathlib
@@ -127,33 +132,44 @@ class _Sink:
         self.last = time.perf_counter()
 
 
-def _serial(plan, settings, todo, sink, progress):
-    tmp = tempfile.mkdtemp(prefix="sweep-serial-")
+def _local(plan, settings, todo, sink, progress, workers, clock):
+    """The runs on `workers` threads of this process (1: serially, in this thread), each with its
+    own engine (Runners are per thread). `clock["runs"]` is when the first run was handed out."""
+    tmp = tempfile.mkdtemp(prefix="sweep-local-")
     try:
         Runners.extract(plan.fmu_path, tmp, plan.layout)
         runners = Runners(tmp, plan.layout)
+        if any(spec.get("fault") for spec in todo):
+            raise ValueError("fault injection needs a Dask worker (it kills the process)")
         try:
-            for spec in todo:
-                if spec.get("fault"):
-                    raise ValueError("fault injection needs a Dask worker (it kills the process)")
-                row = execute_run(runners, settings, spec)
-                progress.update(spec, failed=row["error"] is not None)
-                sink.add(row)
+            clock["runs"] = time.perf_counter()
+            if workers == 1:
+                for spec in todo:
+                    _collect(spec, execute_run(runners, settings, spec), sink, progress)
+                return
+            with concurrent.futures.ThreadPoolExecutor(workers, thread_name_prefix="sweep") as pool:
+                futures = {pool.submit(execute_run, runners, settings, spec): spec for spec in todo}
+                try:
+                    for done in concurrent.futures.as_completed(futures):
+                        _collect(futures[done], done.result(), sink, progress)
+                except BaseException:
+                    for fut in futures:
+                        fut.cancel()
+                    raise
         finally:
             runners.close()
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
-    return {"mode": "serial", "workers": 1}
+
+
+def _collect(spec, row, sink, progress):
+    progress.update(spec, failed=row["error"] is not None)
+    sink.add(row)
 
 
 def _client(scheduler, workers):
-    """(client, cluster or None, owned, info)."""
-    from distributed import Client, LocalCluster
-    if scheduler is None:
-        n = workers or os.cpu_count() or 1
-        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None)
-        client = Client(cluster)
-        return client, cluster, True, {"mode": "LocalCluster", "workers": n}
+    """(client, owned, info)."""
+    from distributed import Client
     if isinstance(scheduler, str):
         client = Client(scheduler, timeout="30s")
         owned = True
@@ -164,14 +180,13 @@ def _client(scheduler, workers):
     info = client.scheduler_info()
     threads = sum(w.get("nthreads", 1) for w in info.get("workers", {}).values())
     address = client.scheduler.address if client.scheduler is not None else scheduler
-    return client, None, owned, {"mode": f"cluster {address}", "workers": len(info["workers"]),
-                                 "threads": threads}
+    return client, owned, {"mode": f"cluster {address}", "workers": len(info["workers"]), "threads": threads}
 
 
-def _dask(plan, settings, todo, sink, progress, scheduler, workers, upload, retries, window, info):
+def _dask(plan, settings, todo, sink, progress, scheduler, workers, upload, retries, window, info, clock):
     from distributed import as_completed
     from distributed.diagnostics.plugin import SchedulerUploadFile, UploadFile
-    client, cluster, owned, got = _client(scheduler, workers)
+    client, owned, got = _client(scheduler, workers)
     info.update(got)
     tmp = tempfile.mkdtemp(prefix="sweep-code-")
     futures = {}
@@ -184,6 +199,7 @@ def _dask(plan, settings, todo, sink, progress, scheduler, workers, upload, retr
         client.register_plugin(FmuPlugin(plan.fmu_path.read_bytes(), plan.fmu_sha256, plan.layout, engine_bytes),
                                name=plugin_name(plan.fmu_sha256))
         window = window or max(16, 8 * info.get("threads", info["workers"]))
+        clock["runs"] = time.perf_counter()
         pending = iter(todo)
         queue = as_completed()
 
@@ -213,34 +229,35 @@ def _dask(plan, settings, todo, sink, progress, scheduler, workers, upload, retr
     finally:
         for fut, _ in futures.values():
             fut.cancel()
-        if cluster is None:   # someone else's cluster: leave it as it was
-            try:
-                client.unregister_worker_plugin(plugin_name(plan.fmu_sha256))
-            except Exception:   # noqa: BLE001 - the cluster may be going down already
-                pass
+        try:   # someone else's cluster: leave it as it was
+            client.unregister_worker_plugin(plugin_name(plan.fmu_sha256))
+        except Exception:   # noqa: BLE001 - the cluster may be going down already
+            pass
         if owned:
             client.close()
-        if cluster is not None:
-            cluster.close()
         shutil.rmtree(tmp, ignore_errors=True)
 
 
 def execute(plan, scheduler=None, workers=None, resume=False, serial=False, progress=True, batch=50,
             flush_seconds=10.0, retries=DEFAULT_RETRIES, window=None, upload=None, faults=None, on_row=None,
-            out=None, driver="native"):
+            out=None, driver="native", began=None):
     """Runs the plan's runs (those without a result, with `resume`) and consolidates the results.
 
-    scheduler: None for a LocalCluster of `workers` processes (default: every core), a
+    scheduler: None for this machine, `workers` engines at once (default: every core); a
     "tcp://host:port" address of an existing scheduler (then `workers` is how many workers to
-    wait for, default 1), or a distributed.Client. serial: no Dask, one FMU instance in this
-    process. upload: send the sweep code to the workers (default: when `scheduler` is an
-    address). faults: {run_id: {"kill_once": marker path}}, fault injection for the tests.
-    on_row: called with every row as it arrives (the tests interrupt a sweep with it).
+    wait for, default 1), or a distributed.Client. serial: one engine in this thread. upload:
+    send the sweep code to the workers (default: when `scheduler` is an address). faults:
+    {run_id: {"kill_once": marker path}}, fault injection for the tests (a cluster only).
+    on_row: called with every row as it arrives (the tests interrupt a sweep with it). began:
+    the time.time() the sweep's command started this process at (default: now), from which its
+    start is counted.
 
-    Returns a dict: table (results.parquet as a DataFrame), executed, skipped, failed, seconds,
-    interrupted, info (mode and workers), dropped (stale rows left out of results).
+    Returns a dict: table (results.parquet as a DataFrame), executed, skipped, failed, seconds
+    (of the runs), interrupted, info (mode and workers), dropped (stale rows left out of
+    results), clock (seconds of start, runs and write).
     """
     out = out or sys.stderr
+    started = time.perf_counter() - (time.time() - began if began is not None else 0.0)
     store = Store(plan)
     if resume:
         done = store.done_ids()
@@ -260,35 +277,41 @@ def execute(plan, scheduler=None, workers=None, resume=False, serial=False, prog
           f"({plan.fmu_path.name}, results in {plan.out_dir})", file=out, flush=True)
     sink = _Sink(store, batch, flush_seconds, on_row)
     bar = Progress(todo, out, enabled=progress)
-    began = time.perf_counter()
     interrupted = False
-    info = {"mode": "nothing to run", "workers": 0, "driver": driver}
+    info = {"mode": "nothing to run", "workers": 0, "driver": driver, "method": plan.settings.get("method", "time")}
     # What the workers need besides the run's identity (none of it changes a run's numbers).
     settings = dict(plan.settings, driver=driver, units=plan.units)
+    clock = {"runs": time.perf_counter()}
     try:
         if todo:
-            if serial:
-                info.update(_serial(plan, settings, todo, sink, bar))
+            if serial or scheduler is None:
+                n = 1 if serial else workers or os.cpu_count() or 1
+                info.update({"mode": "serial" if serial else "local engines", "workers": n})
+                _local(plan, settings, todo, sink, bar, n, clock)
             else:
-                _dask(plan, settings, todo, sink, bar, scheduler, workers, upload, retries, window, info)
+                _dask(plan, settings, todo, sink, bar, scheduler, workers, upload, retries, window, info, clock)
     except KeyboardInterrupt:
         interrupted = True
     finally:
         bar.close()
+        ran = time.perf_counter()
         sink.flush()
-    seconds = time.perf_counter() - began
+    seconds = ran - clock["runs"]
     table, dropped = store.consolidate()
     failed = sum(1 for r in sink.kept if r.get("error") is not None)
     report = {"table": table, "executed": len(sink.kept), "skipped": skipped, "failed": failed,
               "seconds": seconds, "interrupted": interrupted, "info": info, "dropped": dropped,
               "rows": sink.kept}
     store.write_meta({"last_sweep": {k: v for k, v in report.items() if k not in ("table", "rows")}})
+    report["clock"] = {"start": clock["runs"] - started, "runs": seconds, "write": time.perf_counter() - ran}
     return report
 
 
 # --- what is printed at the end -----------------------------------------------------------------
 
-def timing_text(report):
+def timing_text(report, build_seconds=None, floor=None):
+    """The summary's timing lines: the runs, what the time inside them went to, the throughput
+    (against the native floor, when measured) and where the command's wall time went."""
     rows = [r for r in report["rows"] if r.get("wall_s") is not None]
     info = report["info"]
     lines = []
@@ -297,32 +320,87 @@ def timing_text(report):
         lines.append(f"sweep: {report['executed']} runs in {report['seconds']:.1f} s ({rate:.2f} runs/s, "
                      f"{info['mode']}, {info['workers']} worker{'s' if info['workers'] != 1 else ''})"
                      + (f", {report['failed']} failed" if report["failed"] else ""))
-    if rows:
+    if rows and info.get("method") == "spectral":
+        engine = sum(r["engine_s"] or 0.0 for r in rows)
+        lines.append(f"sweep: spectral, no time steps: {1e3 * engine / len(rows):.2f} ms a run in the engine "
+                     "(a linearization's transfers are computed once per engine and reused by its other runs)")
+    elif rows:
         total = sum(r["wall_s"] for r in rows)
         parts = {k: sum(r[k] for r in rows) for k in ("road_s", "fmu_s", "metrics_s")}
         steps = sum(r["steps"] for r in rows)
         lines.append(f"sweep: time in the runs {total:.1f} s: FMU {100 * parts['fmu_s'] / total:.0f} % "
                      f"({1e6 * parts['fmu_s'] / steps:.2f} us per step), road {100 * parts['road_s'] / total:.0f} %, "
                      f"metrics {100 * parts['metrics_s'] / total:.0f} %")
-    lines += throughput_lines(report)
+    command = sum(report["clock"].values()) + (build_seconds or 0.0)
+    if info.get("method") != "spectral":
+        lines += throughput_lines(report, floor, command if build_seconds is not None else None)
+    lines.append(clock_text(report, build_seconds))
     return "\n".join(lines)
 
 
-def throughput_lines(report):
+def clock_text(report, build_seconds=None):
+    """Where the command's wall time went: the build (by `cargo xtask sweep`, when it says),
+    the start (this process, the config's check, the workers), the runs and the writing."""
+    c = report["clock"]
+    parts = ([("build", build_seconds)] if build_seconds is not None else []) + \
+        [("start", c["start"]), ("runs", c["runs"]), ("write", c["write"])]
+    total = sum(v for _, v in parts)
+    return f"sweep: wall time {total:.1f} s: " + ", ".join(f"{k} {v:.1f} s" for k, v in parts)
+
+
+def measure_floor(plan, settings, todo, workers, repeats=3):
+    """The native floor of the sweep's steps, measured now: µs a step of its longest run in one
+    engine alone (the best of `repeats`, the road already generated), then in `workers` engines
+    at once. Returns (alone, together) or None when there is nothing to time."""
+    from ..engine import Case, Engine
+    from .runner import road_case
+    if not todo or settings.get("system") or settings["driver"] != "native":
+        return None
+    spec = max(todo, key=lambda r: r["steps"])
+    tmp = tempfile.mkdtemp(prefix="sweep-floor-")
+    engines = []
+    try:
+        Runners.extract(plan.fmu_path, tmp, plan.layout)
+        n = int(round((settings["warmup"] + spec["road"]["duration"]) / settings["step"]))
+        case = Case(id="floor", step=settings["step"], steps=n, outputs=settings["outputs"],
+                    inputs=road_case(settings, spec))
+        engines = [Engine(pathlib.Path(tmp) / "vehicle") for _ in range(workers)]
+
+        def best(engine):
+            return min(engine.run(case)["seconds"] for _ in range(repeats + 1)) / n * 1e6
+
+        alone = best(engines[0])
+        with concurrent.futures.ThreadPoolExecutor(workers) as pool:
+            together = max(pool.map(best, engines))
+        return alone, together
+    finally:
+        for engine in engines:
+            engine.close()
+        shutil.rmtree(tmp, ignore_errors=True)
+
+
+def throughput_lines(report, floor=None, command=None):
     """The sweep's FMU steps per second against the native step loop's: the engine's own time
-    inside the runs (its stepping loop, the road, the reductions) gives its cost per step, and
-    the native floor of the sweep is its steps at that cost, spread over the workers."""
+    inside the runs (its stepping loop, the road, the reductions) gives its cost per step. With
+    `floor` (measure_floor's), the sweep's runs and its whole command against the native floor:
+    its steps at the cost of one engine alone, spread over the workers."""
     rows = [r for r in report["rows"] if r.get("engine_s") is not None and r.get("error") is None]
     if not rows or report["seconds"] <= 0:
         return []
     steps = sum(r["steps"] for r in rows)
     engine = sum(r["engine_s"] for r in rows)
     workers = max(1, report["info"].get("threads", report["info"]["workers"]))
-    floor = engine / workers
-    return [f"sweep: {steps:,} FMU steps in {report['seconds']:.1f} s: {steps / report['seconds'] / 1e6:.2f} M steps/s; "
-            f"the native loop {steps / engine / 1e6:.2f} M steps/s per worker ({1e6 * engine / steps:.3f} us a step), "
-            f"a floor of {floor:.1f} s on {workers} worker{'s' if workers != 1 else ''}: the sweep took "
-            f"{report['seconds'] / floor:.2f} x its native floor"]
+    lines = [f"sweep: {steps:,} FMU steps in {report['seconds']:.1f} s of runs: "
+             f"{steps / report['seconds'] / 1e6:.2f} M steps/s; inside the runs the engine took "
+             f"{1e6 * engine / steps:.3f} us a step on {workers} worker{'s' if workers != 1 else ''}"]
+    if floor is not None:
+        alone, together = floor
+        native = steps * alone * 1e-6 / workers
+        whole = f", the command {command / native:.2f} x" if command else ""
+        lines.append(f"sweep: native floor measured now: {alone:.3f} us a step alone, {together:.3f} us with "
+                     f"{workers} at once; {native:.1f} s for these steps on {workers}: the runs took "
+                     f"{report['seconds'] / native:.2f} x it{whole}")
+    return lines
 
 
 def summary_text(report, plan, limit=60):

@@ -20,7 +20,8 @@ import tomllib
 from .axes import _parameters
 from .experiment import _metrics, _outputs, _road, _system_road
 from .model import read_model, sha256_file
-from .terms import ROAD_COORDS, TOP_KEYS, Calculated, ConfigError, _Checker, _number, _sig
+from .terms import (METHODS, ROAD_COORDS, TIME_ONLY_METRICS, TOP_KEYS, Calculated, ConfigError, _Checker, _number,
+                    _sig)
 
 HERE = pathlib.Path(__file__).resolve().parent
 REPO = HERE.parent.parent
@@ -141,10 +142,23 @@ def load(path, fmu=None, target_dir=None):
     defaults = {pname: default_of(pname) for pname in param_columns}
     shared_axes = [p for p, vals in shared.items() if len(vals) > 1] + list(draws)
 
+    method = data.get("method", "time")
+    if method not in METHODS:
+        check.error("method", f"must be one of {', '.join(METHODS)}, not {method!r}")
+    spectral = method == "spectral"
+    if spectral and system:
+        check.error("system", "method = \"spectral\" takes the road crate's stationary random road; a system's road "
+                    "FMU is a time series (and may carry discrete obstacles): run it with method = \"time\"")
+    for kind in TIME_ONLY_METRICS if spectral else ():
+        if kind in metrics:
+            check.error(f"metrics.{kind}", "method = \"spectral\" has no time series to take it from (a stationary "
+                        "Gaussian response has no peak or fraction of time of its own): run it with method = \"time\"")
     fmu_sha = sha256_file(fmu_path)
     settings = {"fmu_sha256": fmu_sha, "step": step, "warmup": road["warmup"], "outputs": outputs,
                 "metrics": metrics, "coherence": road["coherence"],
                 "system": dict(system, coherence=road["coherence"]) if system else None}
+    if spectral:   # only then: a time-domain sweep's run ids stay those of before
+        settings["method"] = method
     wheelbase_names = ("L1", "L2")
     runs = []
     sample_ids = list(range(samples)) if samples else [None]
@@ -175,6 +189,12 @@ def load(path, fmu=None, target_dir=None):
             spec["run_id"] = run_id(spec, settings)
             spec["steps"] = int(round((road["warmup"] + duration) / step))
             runs.append(spec)
+    if spectral:
+        nonlinear = sorted({r["case"] for r in runs if r["params"].get("modelType") in ("nonlinear", 2)})
+        for cname in nonlinear:
+            check.error(f"cases.{cname}" if cname in data.get("cases", {}) else "parameters.modelType",
+                        f"case {cname!r} runs the nonlinear mode (modelType = nonlinear), which method = \"spectral\" "
+                        "cannot do (lift-off and gas laws have no transfer function): run it with method = \"time\"")
     shortest = min(r["steps"] for r in runs) - int(round(road["warmup"] / step))
     if shortest < 2:
         check.error("road", "a run is shorter than two steps after the warm-up")

@@ -184,7 +184,8 @@ def execute_run(runners, settings, spec):
             if native:
                 case = Case(id=spec["run_id"], step=step, steps=n, outputs=settings["outputs"], inputs=inputs,
                             skip=skip, starts=typed_starts(runners.variables("vehicle"), params),
-                            copies=list(spec["calculated"].items()), **engine_request(settings["metrics"]))
+                            copies=list(spec["calculated"].items()), spectral=settings.get("method") == "spectral",
+                            **engine_request(settings["metrics"]))
                 answer = runners.engine("vehicle").run(case)
                 row.update(answer["copied"])
                 instance_run, engine_s = answer["instance_run"], answer["seconds"]

@@ -15,7 +15,10 @@ DEFAULT_FMU_NAME = "VehicleCargo"
 DEFAULT_CASE = "default"
 
 TOP_KEYS = {"name", "description", "fmu", "system", "step", "outputs", "summary", "road", "parameters", "random",
-            "cases", "metrics"}
+            "cases", "metrics", "method"}
+METHODS = ("time", "spectral")
+# What a spectral run cannot give: figures of a time series rather than of a stationary process.
+TIME_ONLY_METRICS = ("peak", "lift_off")
 ROAD_KEYS = {"class", "speed", "length", "duration", "warmup", "seeds", "coherence"}
 RANGE_KEYS = {"start", "stop", "num", "step", "scale"}
 DISTRIBUTIONS = ("uniform", "loguniform", "normal", "choice")

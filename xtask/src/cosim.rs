@@ -21,7 +21,7 @@
 use std::path::Path;
 
 use crate::archive::{self, FmuCrate, Platform};
-use crate::host::{Instance, Library};
+use crate::host::{Callbacks, FmuType, Instance, Instantiation, Library};
 use crate::Result;
 use road::{Profile, Road, RoadClass};
 
@@ -40,6 +40,7 @@ pub struct Fmu {
     guid: String,
     name: String,
     variables: Vec<(String, u32)>,
+    model_description: String,
 }
 
 impl Fmu {
@@ -54,7 +55,8 @@ impl Fmu {
             .and_then(|rest| rest.find('"').map(|end| rest[..end].to_owned()))
             .ok_or("a model description without a modelIdentifier")?;
         let variables = archive::value_references(model_description)?;
-        Ok(Fmu { library: Library::load(binary)?, guid, name, variables })
+        let model_description = model_description.to_owned();
+        Ok(Fmu { library: Library::load(binary)?, guid, name, variables, model_description })
     }
 
     /// The linux64 binary of `fmu` as packed at its archive, written out to `dir`.
@@ -108,6 +110,24 @@ impl Fmu {
     /// A new Co-Simulation instance of this FMU named `name`, logging off.
     pub fn instantiate(&self, name: &str) -> Result<Instance<'_>> {
         Ok(Instance::instantiate(&self.library, name, &self.guid, false)?)
+    }
+
+    /// A new Model Exchange instance of this FMU named `name`, logging off (the spectral
+    /// engine reads the linearization from it).
+    pub fn instantiate_model_exchange(&self, name: &str) -> Result<Instance<'_>> {
+        let arguments = Instantiation {
+            name: Some(name),
+            fmu_type: FmuType::ModelExchange,
+            guid: &self.guid,
+            callbacks: Callbacks::Complete,
+            logging_on: false,
+        };
+        Ok(Instance::instantiate_with(&self.library, &arguments)?)
+    }
+
+    /// The model description the FMU was loaded with.
+    pub fn model_description(&self) -> &str {
+        &self.model_description
     }
 }
 

@@ -52,6 +52,9 @@ pub struct Case {
     pub write_inputs: Option<PathBuf>,
     /// Write the outputs, row k after step k, as little-endian f64 (k × outputs).
     pub write_series: Option<PathBuf>,
+    /// In the frequency domain (`spectral`): no steps, the stationary response's exact
+    /// figures; `steps − skip` is then only the duration a VDV is of.
+    pub spectral: bool,
 }
 
 impl Case {
@@ -70,6 +73,7 @@ impl Case {
             keep_series: false,
             write_inputs: None,
             write_series: None,
+            spectral: false,
         }
     }
 }

@@ -16,6 +16,7 @@ pub mod protocol;
 mod roads;
 mod run;
 pub mod serve;
+pub mod spectral;
 
 pub use analysis::{Analysis, OutputMetrics};
 pub use case::{Case, Inputs, RoadCase, Value};

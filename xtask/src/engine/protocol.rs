@@ -96,6 +96,7 @@ fn apply(case: &mut Case, keyword: &str, args: &[&str]) -> Result<(), String> {
         ("comfort", names) => case.analysis.comfort = output_indices(case, names)?,
         ("write-inputs", [path]) => case.write_inputs = Some(PathBuf::from(path)),
         ("write-series", [path]) => case.write_series = Some(PathBuf::from(path)),
+        ("spectral", []) => case.spectral = true,
         _ => return Err(format!("unknown line or wrong number of arguments for {keyword:?}")),
     }
     Ok(())

@@ -8,6 +8,7 @@ use std::time::Instant;
 use std::rc::Rc;
 
 use super::roads::Roads;
+use super::spectral::Spectral;
 use super::{Case, Inputs, OutputMetrics};
 use crate::cosim::Fmu;
 use crate::host::Instance;
@@ -43,6 +44,7 @@ pub struct Engine<'fmu> {
     /// Runs on the current instance (the first needs no fmi2Reset).
     runs: usize,
     roads: Roads,
+    spectral: Spectral,
 }
 
 /// The FMU extracted at `dir` (modelDescription.xml and binaries/linux64/*.so), loaded.
@@ -60,11 +62,15 @@ pub fn load_extracted(dir: &Path) -> Result<Fmu> {
 
 impl<'fmu> Engine<'fmu> {
     pub fn new(fmu: &'fmu Fmu) -> Engine<'fmu> {
-        Engine { fmu, instance: None, runs: 0, roads: Roads::default() }
+        Engine { fmu, instance: None, runs: 0, roads: Roads::default(), spectral: Spectral::default() }
     }
 
-    /// Runs `case`; an instance that failed is freed, and the next run gets a new one.
+    /// Runs `case` (a spectral one on a Model Exchange instance of its own); an instance that
+    /// failed is freed, and the next run gets a new one.
     pub fn run(&mut self, case: &Case) -> Result<Outcome> {
+        if case.spectral {
+            return self.spectral.run(self.fmu, case);
+        }
         let result = self.run_on_instance(case);
         if result.is_err() {
             self.instance = None;

@@ -3,7 +3,8 @@
 //! parameter set from the command line (the FMU checks it) and the figures vibration and
 //! packaging engineers read. `options` is the command line, `trace` the record and its CSV,
 //! `report` the printed tables (RMS, ISO 2631-1 comfort), `psd` the spectra against a test
-//! profile.
+//! profile. `--spectral` finds the same figures without time stepping, by the spectral engine
+//! (`xtask::engine::spectral`). The last line says where the wall time went.
 
 mod options;
 mod psd;
@@ -11,15 +12,26 @@ mod report;
 mod trace;
 
 use std::fs;
+use std::time::Instant;
 
 use crate::archive::{Standard, VEHICLE_CARGO};
 use crate::cosim::Fmu;
-use crate::engine::{Case, Engine, Inputs, RoadCase, Value};
+use crate::engine::{Analysis, Case, Engine, Inputs, Outcome, RoadCase, Value};
 use crate::model::Suspension;
 use crate::tasks;
 use crate::Result;
-use options::Options;
+use options::{Options, RMS_FROM};
+use report::Figures;
 use trace::Trace;
+
+/// Where the wall time went, s.
+#[derive(Default)]
+struct Clock {
+    build: f64,
+    start: f64,
+    runs: f64,
+    write: f64,
+}
 
 pub fn run(args: &[String]) -> Result<()> {
     let Some(options) = options::parse(args)? else {
@@ -27,6 +39,8 @@ pub fn run(args: &[String]) -> Result<()> {
         return Ok(());
     };
     fs::create_dir_all(&options.out)?;
+    let mut clock = Clock::default();
+    let began = Instant::now();
     let fmu = match &options.fmu {
         Some(fmu) => fmu.clone(),
         None => {
@@ -38,9 +52,25 @@ pub fn run(args: &[String]) -> Result<()> {
             tasks::fmu::pack_built(&VEHICLE_CARGO, Standard::Fmi2, None, &options.out.join("VehicleCargo.fmu"))?
         }
     };
+    clock.build = began.elapsed().as_secs_f64();
     eprintln!("xtask simulate: unpacking and loading the binary of {}", fmu.display());
     let fmu = Fmu::load_packed_at(&fmu, VEHICLE_CARGO.model_identifier, &options.out)?;
     let mut engine = Engine::new(&fmu);
+    clock.start = began.elapsed().as_secs_f64() - clock.build;
+    if options.spectral {
+        spectral(&mut engine, &options, &mut clock)?;
+    } else {
+        time_domain(&mut engine, &options, &mut clock)?;
+    }
+    let total = clock.build + clock.start + clock.runs + clock.write;
+    eprintln!(
+        "xtask simulate: wall time {total:.2} s: build {:.2} s, start {:.2} s, runs {:.2} s, write and report {:.2} s",
+        clock.build, clock.start, clock.runs, clock.write
+    );
+    Ok(())
+}
+
+fn time_domain(engine: &mut Engine, options: &Options, clock: &mut Clock) -> Result<()> {
     let mut traces = Vec::new();
     for &suspension in &options.suspensions {
         eprintln!(
@@ -50,7 +80,10 @@ pub fn run(args: &[String]) -> Result<()> {
             options.road.class,
             options.road.speed
         );
-        let trace = simulate(&mut engine, suspension, &options)?;
+        let ran = Instant::now();
+        let trace = simulate(engine, suspension, options)?;
+        clock.runs += ran.elapsed().as_secs_f64();
+        let written = Instant::now();
         let csv = options.out.join(format!("{}.csv", suspension.name()));
         eprintln!("xtask simulate: writing {}", csv.display());
         trace.write_csv(&csv, options.decimate)?;
@@ -62,19 +95,67 @@ pub fn run(args: &[String]) -> Result<()> {
             csv.display()
         );
         traces.push(trace);
+        clock.write += written.elapsed().as_secs_f64();
     }
-    print!("{}{}{}", report::case(&options), report::rms_table(&traces), report::comfort(&traces));
-    match &options.psd {
-        Some(psd) => psd::run(&options, psd, &traces),
-        None => Ok(()),
+    let reported = Instant::now();
+    let figures: Vec<Figures> = traces.iter().map(Figures::of_trace).collect();
+    let heading = format!("over t >= {RMS_FROM} s");
+    print!("{}{}{}", report::case(options), report::rms_table(&figures, &heading), report::comfort(&figures));
+    if let Some(psd) = &options.psd {
+        psd::run(options, psd, &traces)?;
     }
+    clock.write += reported.elapsed().as_secs_f64();
+    Ok(())
 }
 
-/// One run by the native run engine (`xtask::engine`, as the sweeps and the paper study run):
-/// the FMU's own L1 + L2 set the road's delay, the settings are start values the FMU checks
-/// (its warnings, e.g. about P10, are printed by the host), the chosen columns are recorded at
-/// t_0 … t_n.
-fn simulate(engine: &mut Engine, suspension: Suspension, options: &Options) -> Result<Trace> {
+/// The same figures by the spectral engine: the stationary response's RMS, comfort (awz, the
+/// expected VDV over the stop time after RMS_FROM) and, with --psd, its exact PSDs; no trace.
+fn spectral(engine: &mut Engine, options: &Options, clock: &mut Clock) -> Result<()> {
+    let ran = Instant::now();
+    let mut outcomes: Vec<(Suspension, Outcome)> = Vec::new();
+    for &suspension in &options.suspensions {
+        let mut case = case(suspension, options)?;
+        case.spectral = true;
+        case.skip = (RMS_FROM / options.step).round() as usize;
+        let all: Vec<usize> = (0..options.columns.len()).collect();
+        let seat = options.columns.iter().position(|&c| c == report::WEIGHTED_SEAT);
+        case.analysis = Analysis { psd: all, keep_psd: true, comfort: seat.into_iter().collect(), ..Analysis::default() };
+        let outcome = engine.run(&case).map_err(|e| refusal(&e.to_string(), options))?;
+        println!("{}: spectral, {:.3} s in the engine", suspension.name(), outcome.seconds);
+        outcomes.push((suspension, outcome));
+    }
+    clock.runs = ran.elapsed().as_secs_f64();
+    let reported = Instant::now();
+    let seconds = options.stop_time - RMS_FROM;
+    let figures: Vec<Figures> = outcomes
+        .iter()
+        .map(|(suspension, outcome)| Figures {
+            suspension: *suspension,
+            names: options.columns.clone(),
+            rms: outcome.metrics.iter().map(|m| m.rms).collect(),
+            comfort: outcome.metrics.iter().find_map(|m| m.comfort.clone()),
+            seconds,
+        })
+        .collect();
+    let heading = "of the stationary response (spectral: the linearization's transfer functions under the road's PSD)";
+    print!("{}{}{}", report::case(options), report::rms_table(&figures, heading), report::comfort(&figures));
+    if let Some(psd) = &options.psd {
+        let top = outcomes[0].1.metrics[0].spectrum.as_ref().and_then(|s| s.frequency_hz.last().copied());
+        let spectra = outcomes
+            .into_iter()
+            .map(|(suspension, outcome)| {
+                let named = options.columns.iter().zip(outcome.metrics).filter_map(|(&n, m)| Some((n, m.spectrum?)));
+                (suspension, named.collect())
+            })
+            .collect();
+        psd::run_exact(options, psd, spectra, top.unwrap_or(f64::NAN))?;
+    }
+    clock.write = reported.elapsed().as_secs_f64();
+    Ok(())
+}
+
+/// The case of one suspension: the road, the settings as start values the FMU checks.
+fn case(suspension: Suspension, options: &Options) -> Result<Case> {
     let steps = options.steps()?;
     let spec = options.road;
     let road =
@@ -82,6 +163,15 @@ fn simulate(engine: &mut Engine, suspension: Suspension, options: &Options) -> R
     let mut case = Case::new(suspension.name(), options.step, steps, &options.columns, Inputs::Road(road));
     case.starts.push((Suspension::VARIABLE.into(), Value::Integer(suspension.value())));
     case.starts.extend(options.settings.iter().map(|setting| (setting.name.into(), setting.value)));
+    Ok(case)
+}
+
+/// One run by the native run engine (`xtask::engine`, as the sweeps and the paper study run):
+/// the FMU's own L1 + L2 set the road's delay, the settings are start values the FMU checks
+/// (its warnings, e.g. about P10, are printed by the host), the chosen columns are recorded at
+/// t_0 … t_n.
+fn simulate(engine: &mut Engine, suspension: Suspension, options: &Options) -> Result<Trace> {
+    let mut case = case(suspension, options)?;
     case.keep_series = true;
     let outcome = engine.run(&case).map_err(|e| refusal(&e.to_string(), options))?;
     let mut trace = Trace::new(suspension, options.step, &options.columns);

@@ -42,6 +42,13 @@ options:
   --fmu FILE              run this packed FMU as it is (nothing is built or packed)
   --out DIR               where the CSV files go (default target/simulate)
 
+  --spectral              no time stepping: the spectral engine finds the same figures from
+                          the FMU's linearization (read through Model Exchange's directional
+                          derivatives) under the road's PSD: exact RMS of the stationary
+                          response, awz, the expected VDV over the stop time; with --psd the
+                          exact PSDs (psd_<suspension>.csv on the engine's frequency grid, to
+                          100 Hz). Only the linear model (modelType = linear); no CSV of a trace
+
 spectra (any of these turns them on):
   --psd                   write psd_<suspension>.csv (Welch PSD of every acceleration: g2/Hz,
                           angular ones (rad/s2)2/Hz), print their Grms over the band and how the
@@ -123,6 +130,8 @@ pub struct Options {
     pub fmu: Option<PathBuf>,
     pub out: PathBuf,
     pub psd: Option<Psd>,
+    /// By the spectral engine instead of time stepping (`--spectral`).
+    pub spectral: bool,
 }
 
 /// What `--psd` computes: the Grms band, the Welch segment and the profile to compare with.
@@ -148,6 +157,7 @@ pub fn parse(args: &[String]) -> Result<Option<Options>> {
         fmu: None,
         out: paths::target_dir().join("simulate"),
         psd: None,
+        spectral: false,
     };
     let (mut psd, mut band, mut segment, mut profile) = (false, (1.0, 100.0), None, None);
     let mut args = args.iter();
@@ -157,6 +167,10 @@ pub fn parse(args: &[String]) -> Result<Option<Options>> {
         }
         if arg == "--psd" {
             psd = true;
+            continue;
+        }
+        if arg == "--spectral" {
+            options.spectral = true;
             continue;
         }
         let (name, inline) = match arg.split_once('=') {

@@ -36,36 +36,70 @@ impl Density {
     }
 }
 
+/// The spectrum of `name` in its display unit, if it is an acceleration (`spectrum` gives it
+/// in SI units).
+fn density(name: &'static str, spectrum: impl FnOnce() -> Spectrum) -> Option<Density> {
+    let unit = units::of(name).filter(|u| [units::ACCELERATION, units::ANGULAR_ACCELERATION].contains(u))?;
+    let (unit, factor) = units::shown(unit);
+    Some(Density { name, unit, spectrum: spectrum().scaled(factor) })
+}
+
 /// The spectra of a trace's accelerations over t >= RMS_FROM.
 fn spectra(trace: &Trace, segment: f64) -> Vec<Density> {
     let samples = (segment / trace.step).round() as usize;
-    trace
-        .recorded()
-        .filter_map(|(name, x)| {
-            let unit = units::of(name).filter(|u| [units::ACCELERATION, units::ANGULAR_ACCELERATION].contains(u))?;
-            let (unit, factor) = units::shown(unit);
-            Some(Density { name, unit, spectrum: welch::psd(x, trace.step, samples).scaled(factor) })
-        })
-        .collect()
+    trace.recorded().filter_map(|(name, x)| density(name, || welch::psd(x, trace.step, samples))).collect()
 }
 
-/// Writes the spectra, prints their Grms and the profile comparison, and draws the figure.
+/// Writes the Welch spectra of the traces, prints their Grms and the profile comparison, and
+/// draws the figure.
 pub fn run(options: &Options, psd: &Psd, traces: &[Trace]) -> Result<()> {
-    let mut runs = Vec::new();
+    let runs: Vec<(Suspension, Vec<Density>)> =
+        traces.iter().map(|trace| (trace.suspension, spectra(trace, psd.segment))).collect();
+    let df = runs.first().and_then(|(_, d)| d.first()).map_or(f64::NAN, |d| d.spectrum.frequency_hz[1]);
+    let estimate = format!(
+        "Welch: Hann window, {:.4} s segments = {df:.4} Hz bins, 50 % overlap, t >= {RMS_FROM} s",
+        1.0 / df
+    );
+    report(options, psd, runs, &estimate, 0.5 / options.step)
+}
+
+/// The same from the spectral engine's exact PSDs (per suspension, every output's, in SI
+/// units), which reach `top_hz`.
+pub fn run_exact(
+    options: &Options,
+    psd: &Psd,
+    spectra: Vec<(Suspension, Vec<(&'static str, Spectrum)>)>,
+    top_hz: f64,
+) -> Result<()> {
+    let runs = spectra
+        .into_iter()
+        .map(|(suspension, named)| {
+            (suspension, named.into_iter().filter_map(|(name, spectrum)| density(name, || spectrum)).collect())
+        })
+        .collect();
+    let estimate = "exact: the linearization's transfer functions under the road's PSD, stationary response";
+    report(options, psd, runs, estimate, top_hz)
+}
+
+fn report(
+    options: &Options,
+    psd: &Psd,
+    runs: Vec<(Suspension, Vec<Density>)>,
+    estimate: &str,
+    top_hz: f64,
+) -> Result<()> {
     let mut files = Vec::new();
-    for trace in traces {
-        let densities = spectra(trace, psd.segment);
+    for (suspension, densities) in &runs {
         if densities.is_empty() {
             return Err("--psd: none of the recorded columns is an acceleration (see --columns)".into());
         }
-        let path = options.out.join(format!("psd_{}.csv", trace.suspension.name()));
-        write_csv(&path, &densities)?;
+        let path = options.out.join(format!("psd_{}.csv", suspension.name()));
+        write_csv(&path, densities)?;
         eprintln!("xtask simulate: wrote {}", path.display());
         files.push(path);
-        runs.push((trace.suspension, densities));
     }
-    print!("{}", grms_table(psd, &runs));
-    print!("{}", comparison(psd, &runs, 0.5 / options.step));
+    print!("{}", grms_table(psd, &runs, estimate));
+    print!("{}", comparison(psd, &runs, top_hz));
     draw(&options.out, psd, &files)
 }
 
@@ -85,15 +119,12 @@ fn write_csv(path: &Path, densities: &[Density]) -> Result<()> {
 
 /// How the spectra were estimated, then per output the RMS over the band (Grms for the ones in
 /// g) and the frequency of the spectrum's peak, per suspension.
-fn grms_table(psd: &Psd, runs: &[(Suspension, Vec<Density>)]) -> String {
+fn grms_table(psd: &Psd, runs: &[(Suspension, Vec<Density>)], estimate: &str) -> String {
     let (lo, hi) = psd.band;
-    let df = runs[0].1[0].spectrum.frequency_hz[1];
     let mut text = format!(
-        "\nPSD (Welch: Hann window, {:.4} s segments = {df:.4} Hz bins, 50 % overlap, t >= {RMS_FROM} s)\n\
+        "\nPSD ({estimate})\n\
          RMS over {lo}-{hi} Hz from the PSD (Grms for the accelerations in g), and the PSD's peak\n{:<18} {:<8}",
-        1.0 / df,
-        "output",
-        "unit"
+        "output", "unit"
     );
     for (suspension, _) in runs {
         text += &format!(" {:>11} {:>8}", format!("RMS {}", suspension.name()), "peak Hz");

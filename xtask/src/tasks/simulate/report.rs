@@ -1,5 +1,6 @@
 //! The printed report: the run's case, the RMS of every recorded column per suspension (linear
-//! accelerations in g) with the vibration reduction E, and the ISO 2631-1 comfort of the seat.
+//! accelerations in g) with the vibration reduction E, and the ISO 2631-1 comfort of the seat,
+//! from a time-domain trace or from the spectral engine's exact figures alike (`Figures`).
 
 use super::options::{Options, Setting, RMS_FROM};
 use super::trace::Trace;
@@ -8,7 +9,7 @@ use crate::units;
 use signal::Comfort;
 
 /// The seat's acceleration as the FMU weights it by ISO 2631-1 Wk.
-const WEIGHTED_SEAT: &str = "seat_acc_z_Wk";
+pub const WEIGHTED_SEAT: &str = "seat_acc_z_Wk";
 
 /// What was run: road, time, step and the parameters set.
 pub fn case(options: &Options) -> String {
@@ -24,15 +25,39 @@ pub fn case(options: &Options) -> String {
     text + "\n"
 }
 
-/// The RMS table; E columns only when both suspensions ran. docs/model.md asks for E from RMS
-/// and from mean-square values, since the paper's figures may be the latter.
-pub fn rms_table(traces: &[Trace]) -> String {
-    let mut text = format!("RMS over t >= {RMS_FROM} s (accelerations in g = 9.80665 m/s2)\n");
-    let rms: Vec<(Suspension, Vec<f64>)> = traces
-        .iter()
-        .map(|trace| (trace.suspension, trace.recorded().map(|(_, x)| signal::stats::rms(x)).collect()))
-        .collect();
-    let of = |wanted| rms.iter().find(|(suspension, _)| *suspension == wanted).map(|(_, rms)| rms);
+/// What the tables show of one run.
+pub struct Figures {
+    pub suspension: Suspension,
+    pub names: Vec<&'static str>,
+    /// Per name.
+    pub rms: Vec<f64>,
+    /// ISO 2631-1's figures of the Wk-weighted seat, when it was recorded; a crest factor that
+    /// is NaN says they are a stationary Gaussian response's (awz exact, VDV expected).
+    pub comfort: Option<Comfort>,
+    /// The time they are over, s.
+    pub seconds: f64,
+}
+
+impl Figures {
+    /// A trace's figures over t >= RMS_FROM.
+    pub fn of_trace(trace: &Trace) -> Figures {
+        let weighted = trace.recorded().find(|(name, _)| *name == WEIGHTED_SEAT);
+        Figures {
+            suspension: trace.suspension,
+            names: trace.recorded().map(|(name, _)| name).collect(),
+            rms: trace.recorded().map(|(_, x)| signal::stats::rms(x)).collect(),
+            comfort: weighted.map(|(_, x)| Comfort::of_weighted(x, trace.step)),
+            seconds: trace.recorded().next().map_or(0, |(_, x)| x.len() - 1) as f64 * trace.step,
+        }
+    }
+}
+
+/// The RMS table under `heading`; E columns only when both suspensions ran. docs/model.md asks
+/// for E from RMS and from mean-square values, since the paper's figures may be the latter.
+pub fn rms_table(figures: &[Figures], heading: &str) -> String {
+    let mut text = format!("RMS {heading} (accelerations in g = 9.80665 m/s2)\n");
+    let rms: Vec<(Suspension, &Vec<f64>)> = figures.iter().map(|f| (f.suspension, &f.rms)).collect();
+    let of = |wanted| rms.iter().find(|(suspension, _)| *suspension == wanted).map(|(_, rms)| *rms);
     let comparison = of(Suspension::Air).zip(of(Suspension::Leaf));
     text += &format!("{:<18} {:<8}", "output", "unit");
     for (suspension, _) in &rms {
@@ -42,7 +67,7 @@ pub fn rms_table(traces: &[Trace]) -> String {
         text += &format!(" {:>9} {:>9}", "E rms %", "E ms %");
     }
     text += "\n";
-    for (i, (name, _)) in traces[0].recorded().enumerate() {
+    for (i, name) in figures[0].names.iter().enumerate() {
         let (unit, factor) = units::shown(units::of(name).unwrap_or(""));
         text += &format!("{name:<18} {unit:<8}");
         for (_, values) in &rms {
@@ -59,28 +84,28 @@ pub fn rms_table(traces: &[Trace]) -> String {
 
 /// ISO 2631-1's figures of the Wk-weighted seat acceleration with Annex C's comfort reaction,
 /// per suspension; nothing when it was not recorded.
-pub fn comfort(traces: &[Trace]) -> String {
+pub fn comfort(figures: &[Figures]) -> String {
     let mut text = String::new();
-    for trace in traces {
-        let Some((_, weighted)) = trace.recorded().find(|(name, _)| *name == WEIGHTED_SEAT) else {
-            continue;
-        };
-        let c = Comfort::of_weighted(weighted, trace.step);
+    for (suspension, c) in figures.iter().filter_map(|f| Some((f.suspension, f.comfort.as_ref()?))) {
         let g = c.awz * units::g_per_m_s2();
-        let vdv = if c.basic_method_suffices() { "" } else { " (crest factor above 9: read the VDV, clause 6.2.1)" };
+        let (vdv, crest) = if c.crest_factor.is_nan() {
+            ("expected VDV", "crest factor of a Gaussian signal: unbounded".to_owned())
+        } else {
+            let read = if c.basic_method_suffices() { "" } else { " (crest factor above 9: read the VDV, clause 6.2.1)" };
+            ("VDV", format!("crest factor {:.2}{read}", c.crest_factor))
+        };
         text += &format!(
-            "  {:<5} awz {:.4} m/s2 ({g:.4} g), VDV {:.3} m/s^1.75, crest factor {:.2}: {}{vdv}\n",
-            trace.suspension.name(),
+            "  {:<5} awz {:.4} m/s2 ({g:.4} g), {vdv} {:.3} m/s^1.75, {crest}: {}\n",
+            suspension.name(),
             c.awz,
             c.vdv,
-            c.crest_factor,
             signal::comfort::comfort_scale(c.awz)
         );
     }
     if text.is_empty() {
         return text;
     }
-    let seconds = traces[0].recorded().next().map_or(0, |(_, x)| x.len() - 1) as f64 * traces[0].step;
+    let seconds = figures[0].seconds;
     format!("\nISO 2631-1 comfort at the driver's seat ({WEIGHTED_SEAT}, over t >= {RMS_FROM} s: {seconds} s)\n{text}")
 }
 
@@ -112,7 +137,7 @@ mod tests {
             _ => 0.5,
         });
         let leaf = trace(Suspension::Leaf, |_, t| if t < 1.0 - 1e-9 { 1e6 } else { 1.0 });
-        let table = rms_table(&[air, leaf]);
+        let table = rms_table(&[Figures::of_trace(&air), Figures::of_trace(&leaf)], "over t >= 1 s");
         assert_eq!(row(&table, "floor_acc_z"), ["floor_acc_z", "g", "1.000000", "0.101972", "-880.66", "-9517.04"]);
         assert_eq!(
             row(&table, "floor_acc_pitch"),
@@ -126,7 +151,7 @@ mod tests {
         // 100) and one zero, so awz = √(100/201); VDV⁴ = 3/8 · 2 s; the largest sample is at a
         // phase of 0.24 periods, 0.01 periods before the crest.
         let sine = |_: &str, t: f64| (2.0 * std::f64::consts::PI * 4.0 * t).sin();
-        let text = comfort(&[trace(Suspension::Air, sine)]);
+        let text = comfort(&[Figures::of_trace(&trace(Suspension::Air, sine))]);
         let awz = (100.0f64 / 201.0).sqrt();
         let figures = format!(
             "air   awz {awz:.4} m/s2 ({:.4} g), VDV {:.3} m/s^1.75, crest factor {:.2}: fairly uncomfortable\n",
@@ -138,6 +163,6 @@ mod tests {
         let mut without = trace(Suspension::Air, sine);
         without.names.pop();
         without.columns.pop();
-        assert_eq!(comfort(&[without]), "");
+        assert_eq!(comfort(&[Figures::of_trace(&without)]), "");
     }
 }
