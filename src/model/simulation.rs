@@ -13,6 +13,10 @@ use super::state_space::{Inputs, StateSpace, Valves, WeightingStep, OPEN, SPRUNG
 use nalgebra::DVector;
 use std::sync::Arc;
 
+mod start;
+use start::no_equilibrium;
+pub use start::StartError;
+
 /// How many discretizations are kept: masters alternate step sizes near input events and the
 /// stop time, and a controller switches between a few valve and RF settings; each costs a
 /// matrix exponential.
@@ -71,32 +75,46 @@ pub struct Simulation {
 
 impl Simulation {
     /// Starts at static equilibrium for the road elevations q, with both orifices open.
-    pub fn at_equilibrium(params: Params, q: &Inputs) -> Result<Self, ParamError> {
+    pub fn at_equilibrium(params: Params, q: &Inputs) -> Result<Self, StartError> {
         let ss = Self::model(&params, OPEN)?;
         let nonlinear = Self::nonlinear(&params)?;
+        let linear = ss.equilibrium(q).ok_or_else(|| ParamError {
+            name: "nu",
+            value: params.nu,
+            reason: format!(
+                "with alpha = {} leaves the suspension without static stiffness: no equilibrium",
+                params.alpha
+            ),
+        })?;
         let x = match &nonlinear {
-            Some(model) => ss.equilibrium(q).and_then(|x| model.equilibrium(q, &x.fixed_rows::<N>(0).into_owned())).ok_or_else(|| ParamError {
-                name: "p10",
-                value: params.p10,
-                reason: format!(
-                    "gives the nonlinear model no static equilibrium under gravity within the gas laws' validity (P10_static = {:.0} Pa carries the load at h = 0)",
-                    params.p10_static()
-                ),
-            })?,
-            None => ss.equilibrium(q).ok_or_else(|| ParamError {
-                name: "nu",
-                value: params.nu,
-                reason: format!(
-                    "with alpha = {} leaves the suspension without static stiffness: no equilibrium",
-                    params.alpha
-                ),
-            })?,
+            Some(model) => model
+                .equilibrium(q, &linear.fixed_rows::<N>(0).into_owned())
+                .map_err(|reason| no_equilibrium(&params, &ss, model, q, reason))?,
+            None => linear,
         };
+        Ok(Self::with(params, ss, nonlinear, x))
+    }
+
+    /// Resumes at state `x` (as [`Simulation::state`] gave it, checked as
+    /// [`Simulation::set_state`] checks a host's), with both orifices open: what a saved state
+    /// restores, without solving for an equilibrium it would throw away. `describe` words a
+    /// refused parameter.
+    pub fn resume(params: Params, x: &[f64], describe: impl Fn(ParamError) -> String) -> Result<Self, String> {
+        let ss = Self::model(&params, OPEN).map_err(&describe)?;
+        let nonlinear = Self::nonlinear(&params).map_err(&describe)?;
+        let n = nonlinear.as_ref().map_or(ss.states(), |model| model.states());
+        let mut sim = Self::with(params, ss, nonlinear, DVector::zeros(n));
+        sim.set_state(x)?;
+        Ok(sim)
+    }
+
+    /// A simulation at state `x` of `ss` (and of the nonlinear mode's `nonlinear`).
+    fn with(params: Params, ss: Arc<StateSpace>, nonlinear: Option<Arc<Nonlinear>>, x: DVector<f64>) -> Self {
         let n = x.len();
         let setting = Setting { rf: params.rf, valves: OPEN };
         let mut spaces = Vec::with_capacity(CACHED_SETTINGS);
         spaces.push((setting, ss.clone()));
-        Ok(Simulation {
+        Simulation {
             params,
             valves: OPEN,
             ss,
@@ -108,7 +126,7 @@ impl Simulation {
             work: Work::new(n),
             exact: Vec::with_capacity(CACHED_DISCRETIZATIONS),
             weighting: Vec::with_capacity(CACHED_DISCRETIZATIONS),
-        })
+        }
     }
 
     /// The state space of a parameter set and an orifice setting the chosen integrator can run.
@@ -380,6 +398,21 @@ impl Simulation {
     /// with leaf springs, where no air spring is fitted.
     pub fn pressures(&self) -> [(f64, f64); 2] {
         self.ss.pressure_deviations(&self.x).map(|(p1, p2)| (self.params.p10_used() + p1, self.params.p10_used() + p2))
+    }
+
+    /// Gas temperatures (T1, T2) of the rear-left and rear-right chambers; T0 without them.
+    pub fn temperatures(&self) -> [(f64, f64); 2] {
+        self.nonlinear.as_ref().and_then(|m| m.temperatures(&self.x)).unwrap_or([(self.params.t0, self.params.t0); 2])
+    }
+
+    /// The end stops' forces (q1–q4 order), and their rates for the road at q moving at
+    /// q_rate; zero in the linear mode, which has none.
+    pub fn stop_forces(&self) -> Inputs {
+        self.nonlinear.as_ref().map_or(Inputs::zeros(), |model| model.stop_forces(&self.x))
+    }
+
+    pub fn stop_force_rates(&self, q: &Inputs, q_rate: &Inputs) -> Inputs {
+        self.nonlinear.as_ref().map_or(Inputs::zeros(), |m| m.stop_force_rates(&self.x, &self.state_rate(q, q_rate)))
     }
 
     /// Suspension compressions (q1–q4 order).
