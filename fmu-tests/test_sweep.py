@@ -242,6 +242,33 @@ def test_spectral_comfort_and_lift_off_metrics(fmu_path, tmp_path):
     assert table.loc["E", "grms.cargo2_acc_z"] > 3 * table.loc["B", "grms.cargo2_acc_z"]
 
 
+def test_method_spectral_runs_every_case_without_steps(fmu_path, tmp_path, serial_table):
+    """method = "spectral" (docs/sweeps.md): every run by the spectral engine, whose figures are
+    the stationary response's: the same for every seed, and scaled as a linear model's must be by
+    the road's amplitude (class D's elevation is 4 times class B's: every RMS 4 times, E the
+    same); P10 is copied from P10_static as in the time domain."""
+    text = (TINY.replace('name = "{name}"\n', 'name = "{name}"\nmethod = "spectral"\n')
+            .replace('class = "B"', 'class = ["B", "D"]').replace("peak = true\n", ""))
+    plan = sweep.load(write_config(tmp_path, fmu_path, name="by_spectrum", text=text), target_dir=tmp_path / "target")
+    report = sweep.execute(plan, serial=True, progress=False)
+    table = report["table"]
+    assert report["failed"] == 0 and len(table) == 48, table["error"].tolist()
+    assert report["info"]["method"] == "spectral"
+    rms = [c for c in table.columns if c.startswith("rms.")]
+    e = [c for c in table.columns if c.startswith("E_")]
+    assert rms and e
+    order = ["case", "Mc", "RF", "road_speed", "road_class", "seed"]
+    table = table.sort_values(order, na_position="first").reset_index(drop=True)
+    three, four = table[table["seed"] == 3].reset_index(drop=True), table[table["seed"] == 4].reset_index(drop=True)
+    pd.testing.assert_frame_equal(three[rms + e], four[rms + e])
+    b, d = table[table["road_class"] == "B"].reset_index(drop=True), table[table["road_class"] == "D"].reset_index(drop=True)
+    np.testing.assert_allclose(d[rms].to_numpy(float), 4 * b[rms].to_numpy(float), rtol=1e-12)
+    np.testing.assert_allclose(d[e].to_numpy(float), b[e].to_numpy(float), rtol=1e-9, atol=1e-9)
+    stepped = serial_table.groupby("Mc")["P10"].first()
+    for mc, p10 in table[table["case"] == "air"].groupby("Mc")["P10"].first().items():
+        assert p10 == stepped[mc], (mc, p10, stepped[mc])
+
+
 def test_a_killed_workers_run_is_rerun(client, tiny, serial_table, tmp_path):
     """A task kills its own worker process (SIGKILL) on its first attempt, mid-sweep: the
     scheduler reruns it (and whatever else that worker held) on a live worker; nothing is lost."""
@@ -443,6 +470,10 @@ BAD = [
     ("[metrics]\nE = { baseline = \"coil\" }", "metrics.E.baseline: 'coil' is not a case"),
     ("[metrics]\nrms = [\"cargo3_acc_z\"]", "metrics.rms: 'cargo3_acc_z' is not among the recorded outputs"),
     ("[roads]\nclass = \"B\"", "roads: unknown entry (did you mean 'road'?)"),
+    ("method = \"fft\"", "method: must be one of time, spectral, not 'fft'"),
+    ("method = \"spectral\"\n[cases.heavy]\nmodelType = \"nonlinear\"\nintegrator = \"adaptive\"",
+     "cases.heavy: case 'heavy' runs the nonlinear mode"),
+    ("method = \"spectral\"\n[metrics]\npeak = true", "metrics.peak: method = \"spectral\" has no time series"),
 ]
 
 
@@ -477,3 +508,4 @@ def test_the_example_configs_are_valid(fmu_path):
     counts = {p.stem: len(sweep.load(p, fmu=ssp if "system =" in p.read_text() else fmu_path).runs)
               for p in examples}
     assert counts["paper-fig9"] == 20 and counts["grid-speed-class-load-rf"] == 540
+    assert counts["grid-speed-class-load-rf-spectral"] == 540

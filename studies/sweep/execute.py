@@ -309,9 +309,10 @@ def execute(plan, scheduler=None, workers=None, resume=False, serial=False, prog
 
 # --- what is printed at the end -----------------------------------------------------------------
 
-def timing_text(report, build_seconds=None, floor=None):
+def timing_text(report, build_seconds=None, floor=None, floor_seconds=None):
     """The summary's timing lines: the runs, what the time inside them went to, the throughput
-    (against the native floor, when measured) and where the command's wall time went."""
+    (against the native floor, when measured) and where the command's wall time went (the
+    floor's measurement, `floor_seconds`, apart: the command is compared without it)."""
     rows = [r for r in report["rows"] if r.get("wall_s") is not None]
     info = report["info"]
     lines = []
@@ -334,16 +335,18 @@ def timing_text(report, build_seconds=None, floor=None):
     command = sum(report["clock"].values()) + (build_seconds or 0.0)
     if info.get("method") != "spectral":
         lines += throughput_lines(report, floor, command if build_seconds is not None else None)
-    lines.append(clock_text(report, build_seconds))
+    lines.append(clock_text(report, build_seconds, floor_seconds))
     return "\n".join(lines)
 
 
-def clock_text(report, build_seconds=None):
+def clock_text(report, build_seconds=None, floor_seconds=None):
     """Where the command's wall time went: the build (by `cargo xtask sweep`, when it says),
-    the start (this process, the config's check, the workers), the runs and the writing."""
+    the start (this process, the config's check, extracting the FMU), the runs, the writing and
+    the floor's measurement (with --floor)."""
     c = report["clock"]
     parts = ([("build", build_seconds)] if build_seconds is not None else []) + \
-        [("start", c["start"]), ("runs", c["runs"]), ("write", c["write"])]
+        [("start", c["start"]), ("runs", c["runs"]), ("write", c["write"])] + \
+        ([("floor", floor_seconds)] if floor_seconds is not None else [])
     total = sum(v for _, v in parts)
     return f"sweep: wall time {total:.1f} s: " + ", ".join(f"{k} {v:.1f} s" for k, v in parts)
 

@@ -2,6 +2,7 @@
 import argparse
 import signal
 import sys
+import time
 
 from .config import ConfigError, load
 from .execute import execute, measure_floor, summary_text, timing_text
@@ -73,11 +74,13 @@ def main(argv=None):
     text = summary_text(report, plan)
     if text:
         print(text)
-    floor = None
+    floor = floor_seconds = None
     if args.floor and report["executed"] and plan.settings.get("method") != "spectral":
         workers = max(1, report["info"].get("threads", report["info"]["workers"]))
+        measuring = time.perf_counter()
         floor = measure_floor(plan, dict(plan.settings, driver="fmpy" if args.fmpy else "native"), plan.runs, workers)
-    timing = timing_text(report, args.build_seconds, floor)
+        floor_seconds = time.perf_counter() - measuring
+    timing = timing_text(report, args.build_seconds, floor, floor_seconds)
     if timing:
         print(timing, file=sys.stderr)
     dropped = f"; {report['dropped']} stored rows of runs no longer in the config left out" if report["dropped"] else ""

@@ -4,14 +4,16 @@
 //! what it cannot do is refused, naming the case.
 //!
 //! Why these lengths and this tolerance: the time-domain mean square of one output over T
-//! seconds scatters from road to road by about 1/√(B·T), B the output's statistical bandwidth
-//! (0.5–2 Hz here): measured, one 1200 s run's RMS lies within 1.3 % of the spectral one for
-//! every output. The test averages the mean squares of SEEDS roads of SECONDS each (4,000 s of
-//! road, 1.6 million steps, about two seconds in the test profile), whose RMS then scatters by
-//! about 0.4 %, and allows 2 %: five of those, while an error of the method (a road PSD off by
-//! a factor 2, a delay between the axles of the wrong sign or length, the coherence ignored, a
-//! lost input) moves some output by 5 % to 40 %. The discretization of the time domain (2.5 ms
-//! steps, inputs held) costs under 0.3 % below 20 Hz.
+//! seconds is a random estimate, scattering from road to road by about 1/√(B·T), B the output's
+//! statistical bandwidth (0.5–2 Hz here). The test averages the mean squares of SEEDS roads of
+//! SECONDS each (4,000 s of road, 1.6 million steps: about 9 s of CPU for the three cases in
+//! the test profile) and allows 2 %. Measured on these roads (2026-12-24) the largest deviation
+//! of any output is 1.1 % (floor_acc_roll, seat_acc_z_Wk); an error of the method moves some
+//! output by far more (a road PSD off by a factor 2: 41 % in every RMS; the coherence of 0.7
+//! ignored: the roll's mean square 1/0.3 times; a lost input or a delay between the axles of
+//! the wrong length: the pitch). The time domain's discretization (2.5 ms
+//! steps, inputs held) costs under 0.5 % below 20 Hz: the Wk-weighted seat, whose weighting
+//! reaches highest, reads 0.6–1.1 % low in all three cases.
 
 mod common;
 
@@ -24,7 +26,9 @@ const SECONDS: f64 = 500.0;
 const SEEDS: u64 = 8;
 const WARMUP: usize = 2000;
 const TOLERANCE: f64 = 0.02;
-const OUTPUTS: [&str; 8] = [
+/// The accelerations, and a wheel load whose mean (the static load) the spectral RMS must
+/// include.
+const OUTPUTS: [&str; 9] = [
     "floor_acc_z",
     "floor_acc_pitch",
     "floor_acc_roll",
@@ -33,6 +37,7 @@ const OUTPUTS: [&str; 8] = [
     "cargo2_acc_roll",
     "floor_cargo_acc_z",
     "seat_acc_z_Wk",
+    "wheel_load_rl",
 ];
 
 fn truck() -> Fmu {
@@ -64,7 +69,10 @@ fn converges(coherence: Coherence, starts: &[(&str, Value)]) {
     for (o, name) in OUTPUTS.iter().enumerate() {
         let (stepped, spectral) = (mean_square[o].sqrt(), exact.metrics[o].rms);
         let error = stepped / spectral - 1.0;
-        assert!(error.abs() <= TOLERANCE, "{coherence:?} {starts:?}: {name} RMS {stepped} stepped, {spectral} spectral");
+        assert!(
+            error.abs() <= TOLERANCE,
+            "{coherence:?} {starts:?}: {name} RMS {stepped} stepped, {spectral} spectral"
+        );
     }
 }
 
@@ -95,6 +103,12 @@ fn what_the_spectral_method_cannot_do_is_refused_naming_the_case() {
     table.spectral = true;
     let error = engine.run(&table).unwrap_err().to_string();
     assert!(error.contains("case tabled") && error.contains("non-stationary"), "{error}");
+    // A minimum over the cushion's corners, all equal at rest: no transfer function.
+    let mut kinked = case(1, Coherence::Correlation(0.0), &[]);
+    kinked.outputs.push("cushion2_margin".into());
+    kinked.spectral = true;
+    let error = engine.run(&kinked).unwrap_err().to_string();
+    assert!(error.contains("case seed1") && error.contains("output cushion2_margin has a kink"), "{error}");
     // The engine goes on: a good case after the refused ones.
     let mut good = case(1, Coherence::Correlation(0.0), &[]);
     good.spectral = true;

@@ -24,9 +24,13 @@ pub fn run(args: &[String]) -> Result<()> {
     }
 }
 
-/// Builds the release xtask (cargo rebuilds only what changed) and returns its path: the
-/// program to run as `<path> engine serve DIR`.
+/// Builds the release xtask into <target>/engine (cargo rebuilds only what changed) and returns
+/// its path: the program to run as `<path> engine serve DIR`. A target folder of its own,
+/// because xtask links vehicle-cargo built with fmi2's `codegen` feature and the FMU's library
+/// is built without it: in one folder each build's cdylib (named without a hash) replaced the
+/// other's, and every sweep recompiled both (80 s of its wall time on 2 cores).
 pub fn build() -> Result<PathBuf> {
-    command::run(command::cargo().args(["build", "--quiet", "--release", "-p", "xtask"]))?;
-    Ok(paths::target_dir().join("release").join(format!("xtask{}", std::env::consts::EXE_SUFFIX)))
+    let target = paths::target_dir().join("engine");
+    command::run(command::cargo().args(["build", "--quiet", "--release", "-p", "xtask", "--target-dir"]).arg(&target))?;
+    Ok(target.join("release").join(format!("xtask{}", std::env::consts::EXE_SUFFIX)))
 }

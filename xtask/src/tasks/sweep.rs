@@ -1,4 +1,4 @@
-//! `cargo xtask sweep CONFIG`: a parameter sweep of the packed FMU on Dask.
+//! `cargo xtask sweep CONFIG`: a parameter sweep of the packed FMU, on this machine or on Dask.
 //!
 //! Sets up the harness venv (the one `cargo xtask test` uses: fmu-tests/requirements.txt, with
 //! dask[distributed], pandas and pyarrow), builds and packs only what the sweep runs (`Needs`:
@@ -36,9 +36,9 @@ options:
                     to the workers, which need the packages of fmu-tests/requirements.txt)
   --resume          keep the results of an earlier (interrupted) sweep of CONFIG and run only
                     the runs without one; without it the sweep starts afresh
-  --workers N       LocalCluster worker processes (default: every core); with --scheduler,
+  --workers N       engines at once on this machine (default: every core); with --scheduler,
                     how many workers to wait for before submitting (default 1)
-  --serial          no Dask: every run in one process, one after the other
+  --serial          every run on one engine, one after the other
   --check           check CONFIG and count its runs; run nothing
   --no-progress     no progress bar
   --fmpy            step the FMU from Python through fmpy instead of the native run engine (the

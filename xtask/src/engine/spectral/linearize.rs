@@ -9,6 +9,7 @@ use nalgebra::DMatrix;
 
 use crate::cosim::{Fmu, Value};
 use crate::engine::Case;
+use crate::host::Instance;
 use crate::Result;
 
 /// The road inputs, then their velocities (the tyre damping's, which Model Exchange takes as
@@ -125,10 +126,13 @@ pub fn linearize(fmu: &Fmu, case: &Case) -> Result<Point> {
         let status = me.get_directional_derivative(&unknowns, &[known], &[1.0], &mut column);
         me.check(status, format_args!("fmi2GetDirectionalDerivative(d/d vr {known})"))?;
         if let Some(bad) = column.iter().position(|v| !v.is_finite()) {
-            return Err(format!("case {}: a directional derivative is not finite (row {bad}, known {known})", case.id).into());
+            return Err(
+                format!("case {}: a directional derivative is not finite (row {bad}, known {known})", case.id).into()
+            );
         }
         jacobian.column_mut(j).copy_from_slice(&column);
     }
+    refuse_kinks(&mut me, fmu, case, n, &outputs, &initial)?;
     let status = me.terminate();
     me.check(status, "fmi2Terminate")?;
     let linear = Linear {
@@ -138,6 +142,53 @@ pub fn linearize(fmu: &Fmu, case: &Case) -> Result<Point> {
         d: jacobian.view((n, n), (ny, INPUTS.len())).into_owned(),
     };
     Ok(Point { linear, copied, initial, wheelbase: axles[0] + axles[1] })
+}
+
+/// How far each known is moved to look for a kink, relative to its value (at least 1 unit).
+const PROBE: f64 = 1e-6;
+
+/// An output with a kink at the operating point has no transfer function there (the cushion
+/// margins are a minimum over four corners, all equal at rest: the linearization of one corner
+/// would be taken for the whole). Each of the `n` states and each road input is moved by ±δ
+/// through fmi2SetContinuousStates or fmi2SetReal: an output that is linear there changes by
+/// opposite amounts (to rounding), one with a kink by amounts of one sign. Refuses the first
+/// such output, naming it; else leaves the instance at the operating point.
+fn refuse_kinks(me: &mut Instance, fmu: &Fmu, case: &Case, n: usize, outputs: &[&str], y0: &[f64]) -> Result<()> {
+    let (vrs, road) = (fmu.vrs(outputs)?, fmu.vrs(&INPUTS[..4])?);
+    let mut x0 = vec![0.0; n];
+    let status = me.get_continuous_states(&mut x0);
+    me.check(status, "fmi2GetContinuousStates")?;
+    let mut y = [vec![0.0; y0.len()], vec![0.0; y0.len()]];
+    for known in 0..n + road.len() {
+        for (side, sign) in [(0, 1.0), (1, -1.0), (2, 0.0)] {
+            let status = if known < n {
+                let mut x = x0.clone();
+                x[known] += sign * PROBE * x0[known].abs().max(1.0);
+                me.set_continuous_states(&x)
+            } else {
+                me.set_real(&road[known - n..=known - n], &[sign * PROBE])
+            };
+            me.check(status, "fmi2SetContinuousStates or fmi2SetReal (looking for kinks)")?;
+            if let Some(y) = y.get_mut(side) {
+                let status = me.get_real(&vrs, y);
+                me.check(status, "fmi2GetReal(outputs)")?;
+            }
+        }
+        for (o, &at) in y0.iter().enumerate() {
+            let moved = [y[0][o] - at, y[1][o] - at];
+            let (curved, slope) = ((moved[0] + moved[1]).abs(), (moved[0] - moved[1]).abs() / 2.0);
+            if curved > PROBE * slope + 1e-9 * at.abs() {
+                return Err(format!(
+                    "case {}: output {} has a kink at the operating point (moving state or input {known} by ±δ \
+                     changes it by {:.3e} and {:.3e}): no transfer function gives its figures; leave it out of \
+                     the spectral method's outputs or run it in the time domain",
+                    case.id, outputs[o], moved[0], moved[1]
+                )
+                .into());
+            }
+        }
+    }
+    Ok(())
 }
 
 #[cfg(test)]

@@ -21,7 +21,7 @@ use nalgebra::Complex;
 use signal::comfort::Comfort;
 use signal::welch::Spectrum;
 
-use super::{Case, Inputs, OutputMetrics, Outcome};
+use super::{Case, Inputs, Outcome, OutputMetrics};
 use crate::cosim::{Fmu, Value};
 use crate::Result;
 pub use road::RoadInput;
@@ -51,8 +51,9 @@ pub struct Spectral {
 
 impl Spectral {
     /// `case` in the frequency domain: per output the mean square and RMS of the stationary
-    /// response, its PSD (when asked for) and band RMS, and for a Wk-weighted output awz and the
-    /// expected VDV of a Gaussian signal over the case's duration after the warm-up.
+    /// response (its value at the operating point and its fluctuation), its PSD (when asked for)
+    /// and band RMS, and for a Wk-weighted output awz and the expected VDV of a Gaussian signal
+    /// over the case's duration after the warm-up.
     pub fn run(&mut self, fmu: &Fmu, case: &Case) -> Result<Outcome> {
         let started = Instant::now();
         let Inputs::Road(spec) = &case.inputs else {
@@ -78,7 +79,9 @@ impl Spectral {
                 let density: Vec<f64> =
                     response.frequency_hz.iter().zip(&response.h).map(|(&f, h)| road.output_psd(f, &h[o])).collect();
                 let spectrum = Spectrum { frequency_hz: response.frequency_hz.clone(), density };
-                let mean_square = spectrum.band_power(0.0, f64::INFINITY);
+                // The road's mean is zero: the output's mean is its value at the operating point.
+                let mean = response.initial[o];
+                let mean_square = mean * mean + spectrum.band_power(0.0, f64::INFINITY);
                 let rms = mean_square.sqrt();
                 let analysed = case.analysis.psd.contains(&o);
                 OutputMetrics {

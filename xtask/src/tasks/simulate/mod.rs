@@ -119,7 +119,8 @@ fn spectral(engine: &mut Engine, options: &Options, clock: &mut Clock) -> Result
         case.skip = (RMS_FROM / options.step).round() as usize;
         let all: Vec<usize> = (0..options.columns.len()).collect();
         let seat = options.columns.iter().position(|&c| c == report::WEIGHTED_SEAT);
-        case.analysis = Analysis { psd: all, keep_psd: true, comfort: seat.into_iter().collect(), ..Analysis::default() };
+        case.analysis =
+            Analysis { psd: all, keep_psd: true, comfort: seat.into_iter().collect(), ..Analysis::default() };
         let outcome = engine.run(&case).map_err(|e| refusal(&e.to_string(), options))?;
         println!("{}: spectral, {:.3} s in the engine", suspension.name(), outcome.seconds);
         outcomes.push((suspension, outcome));

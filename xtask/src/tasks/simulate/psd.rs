@@ -56,10 +56,8 @@ pub fn run(options: &Options, psd: &Psd, traces: &[Trace]) -> Result<()> {
     let runs: Vec<(Suspension, Vec<Density>)> =
         traces.iter().map(|trace| (trace.suspension, spectra(trace, psd.segment))).collect();
     let df = runs.first().and_then(|(_, d)| d.first()).map_or(f64::NAN, |d| d.spectrum.frequency_hz[1]);
-    let estimate = format!(
-        "Welch: Hann window, {:.4} s segments = {df:.4} Hz bins, 50 % overlap, t >= {RMS_FROM} s",
-        1.0 / df
-    );
+    let estimate =
+        format!("Welch: Hann window, {:.4} s segments = {df:.4} Hz bins, 50 % overlap, t >= {RMS_FROM} s", 1.0 / df);
     report(options, psd, runs, &estimate, 0.5 / options.step)
 }
 
@@ -144,8 +142,9 @@ fn grms_table(psd: &Psd, runs: &[(Suspension, Vec<Density>)], estimate: &str) ->
 
 /// The floor under the cargo against the profile, per octave band: Grms of each and their
 /// ratio, with where the simulated road is harsher ("above") or gentler ("below") than the
-/// test. Bands from the Nyquist frequency up were not simulated and say so.
-fn comparison(psd: &Psd, runs: &[(Suspension, Vec<Density>)], nyquist: f64) -> String {
+/// test. Bands from the spectra's top (the Nyquist frequency, or the spectral engine's grid's
+/// end) up were not simulated and say so.
+fn comparison(psd: &Psd, runs: &[(Suspension, Vec<Density>)], top_hz: f64) -> String {
     let profile = &psd.profile;
     let floors: Vec<(Suspension, &Spectrum)> = runs
         .iter()
@@ -175,7 +174,7 @@ fn comparison(psd: &Psd, runs: &[(Suspension, Vec<Density>)], nyquist: f64) -> S
         text += &format!("{:<14} {:>12.4}", format!("{}-{}", band.lo_hz, band.hi_hz), band.profile_grms);
         for per_run in &bands {
             let band = &per_run[b];
-            text += &format!(" {:>10.4} {:>14}", band.simulated_grms, verdict(band, nyquist));
+            text += &format!(" {:>10.4} {:>14}", band.simulated_grms, verdict(band, top_hz));
         }
         text += "\n";
     }
@@ -184,19 +183,19 @@ fn comparison(psd: &Psd, runs: &[(Suspension, Vec<Density>)], nyquist: f64) -> S
         let simulated = spectrum.band_rms(lo, hi);
         let overall =
             profile::BandComparison { lo_hz: lo, hi_hz: hi, simulated_grms: simulated, profile_grms: profile.grms() };
-        text += &format!(" {simulated:>10.4} {:>14}", verdict(&overall, nyquist));
+        text += &format!(" {simulated:>10.4} {:>14}", verdict(&overall, top_hz));
     }
-    text + "\n(ratio: simulated / profile Grms; * the band reaches above the Nyquist frequency)\n"
+    text + &format!("\n(ratio: simulated / profile Grms; * the band reaches above the spectra's top, {top_hz} Hz)\n")
 }
 
 /// "0.52 below", "3.1 above", or why there is no ratio.
-fn verdict(band: &profile::BandComparison, nyquist: f64) -> String {
-    if band.lo_hz >= nyquist {
+fn verdict(band: &profile::BandComparison, top_hz: f64) -> String {
+    if band.lo_hz >= top_hz {
         return "not simulated".to_owned();
     }
     let ratio = band.simulated_grms / band.profile_grms;
     let side = if ratio > 1.0 { "above" } else { "below" };
-    let partly = if band.hi_hz > nyquist { "*" } else { "" };
+    let partly = if band.hi_hz > top_hz { "*" } else { "" };
     format!("{ratio:.3} {side}{partly}")
 }
 

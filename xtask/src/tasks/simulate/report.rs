@@ -91,7 +91,8 @@ pub fn comfort(figures: &[Figures]) -> String {
         let (vdv, crest) = if c.crest_factor.is_nan() {
             ("expected VDV", "crest factor of a Gaussian signal: unbounded".to_owned())
         } else {
-            let read = if c.basic_method_suffices() { "" } else { " (crest factor above 9: read the VDV, clause 6.2.1)" };
+            let read =
+                if c.basic_method_suffices() { "" } else { " (crest factor above 9: read the VDV, clause 6.2.1)" };
             ("VDV", format!("crest factor {:.2}{read}", c.crest_factor))
         };
         text += &format!(
