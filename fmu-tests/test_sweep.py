@@ -264,7 +264,7 @@ def test_method_spectral_runs_every_case_without_steps(fmu_path, tmp_path, seria
     b, d = table[table["road_class"] == "B"].reset_index(drop=True), table[table["road_class"] == "D"].reset_index(drop=True)
     np.testing.assert_allclose(d[rms].to_numpy(float), 4 * b[rms].to_numpy(float), rtol=1e-12)
     np.testing.assert_allclose(d[e].to_numpy(float), b[e].to_numpy(float), rtol=1e-9, atol=1e-9)
-    stepped = serial_table.groupby("Mc")["P10"].first()
+    stepped = serial_table[serial_table["case"] == "air"].groupby("Mc")["P10"].first()
     for mc, p10 in table[table["case"] == "air"].groupby("Mc")["P10"].first().items():
         assert p10 == stepped[mc], (mc, p10, stepped[mc])
 

@@ -134,7 +134,7 @@ fn spectral(engine: &mut Engine, options: &Options, clock: &mut Clock) -> Result
             suspension: *suspension,
             names: options.columns.clone(),
             rms: outcome.metrics.iter().map(|m| m.rms).collect(),
-            comfort: outcome.metrics.iter().find_map(|m| m.comfort.clone()),
+            comfort: outcome.metrics.iter().find_map(|m| m.comfort),
             seconds,
         })
         .collect();
