@@ -1,6 +1,6 @@
 """`cargo xtask simulate` as a user runs it, on the packed FMU (`--fmu`, nothing is built): its
 CSVs (a row of names, a row of units), parameters from the command line checked by the FMU
-itself, the chosen columns and decimation.
+itself, the chosen columns and decimation, and `--spectral`'s table against the time domain's.
 """
 import subprocess
 
@@ -131,6 +131,31 @@ def test_psd_csv_integrates_to_an_independent_welch_estimate(fmu_path, tmp_path)
     assert "floor_cargo_acc_z against the test profile astm-d4169-truck-2" in stdout
     assert "ISO 2631-1 comfort" in stdout and "awz" in stdout and "VDV" in stdout
     assert (tmp_path / "psd.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_spectral_gives_the_time_domains_table_without_steps(fmu_path, tmp_path):
+    """`--spectral` prints the RMS table the time domain prints, of the stationary response: each
+    RMS within 5 % of a 600 s time-domain run on the same road (whose own estimate scatters by
+    about 1.5 %; xtask/tests/spectral.rs checks 2 % on 4000 s), is the root of its PSD CSV's
+    integral, and writes no trace; the nonlinear mode is refused, naming the case."""
+    args = ["--road-class", "C", "--speed", "25"]
+    stepped = simulated(fmu_path, tmp_path / "time", *args, "--stop-time", "600")
+    code, stdout, stderr = simulate(fmu_path, tmp_path / "spectral", *args, "--spectral", "--psd")
+    assert code == 0, stdout + stderr
+    assert "RMS of the stationary response" in stdout and "expected VDV" in stdout
+    assert not (tmp_path / "spectral" / "air.csv").exists()
+    assert "wall time" in stderr and "build" in stderr and "runs" in stderr
+    psd, _ = read_table(tmp_path / "spectral" / "psd_air.csv")
+    f = psd["frequency_Hz"]
+    for name in list(psd)[1:]:
+        unit, (air, leaf, e_rms, _) = rms_row(stdout, name)
+        _, (air_t, leaf_t, _, _) = rms_row(stepped, name)
+        assert air == pytest.approx(air_t, rel=0.05) and leaf == pytest.approx(leaf_t, rel=0.05), name
+        assert e_rms == pytest.approx(100 * (1 - air / leaf), abs=0.02), name
+        assert air == pytest.approx(np.sqrt(np.trapezoid(psd[name], f)), rel=1e-3), name
+    code, stdout, stderr = simulate(fmu_path, tmp_path / "nonlinear", "--spectral", "--suspension", "air",
+                                    "--set", "modelType=nonlinear", "--set", "integrator=adaptive")
+    assert code != 0 and "case air" in stdout + stderr and "linear model" in stdout + stderr, stdout + stderr
 
 
 def test_a_users_profile_is_compared_band_by_band(fmu_path, tmp_path):
