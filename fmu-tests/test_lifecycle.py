@@ -9,7 +9,7 @@ from ctypes import c_double
 import numpy as np
 import pytest
 
-import reference_model as rm
+from studies import reference_model as rm
 from studies import signals
 
 H = 0.0025
@@ -41,7 +41,7 @@ def model_exchange_cycle(new_model, name):
     fmu.exitInitializationMode()
     fmu.newDiscreteStates()
     fmu.enterContinuousTimeMode()
-    nx = 40
+    nx = 44
     x, dx = (c_double * nx)(), (c_double * nx)()
     fmu.getContinuousStates(x, nx)
     fmu.getDerivatives(dx, nx)
