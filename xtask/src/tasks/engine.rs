@@ -26,9 +26,9 @@ pub fn run(args: &[String]) -> Result<()> {
 
 /// Builds the release xtask into <target>/engine (cargo rebuilds only what changed) and returns
 /// its path: the program to run as `<path> engine serve DIR`. A target folder of its own,
-/// because xtask links vehicle-cargo built with fmi2's `codegen` feature and the FMU's library
-/// is built without it: in one folder each build's cdylib (named without a hash) replaced the
-/// other's, and every sweep recompiled both (80 s of its wall time on 2 cores).
+/// because xtask builds vehicle-cargo as a dependency (its rlib alone) and the FMU's library is
+/// built with `--lib` (cdylib and rlib): in one folder the two builds share its artifacts, each
+/// invalidated the other, and every sweep recompiled vehicle-cargo and xtask (80 s on 2 cores).
 pub fn build() -> Result<PathBuf> {
     let target = paths::target_dir().join("engine");
     command::run(command::cargo().args(["build", "--quiet", "--release", "-p", "xtask", "--target-dir"]).arg(&target))?;
