@@ -4,8 +4,10 @@ on an existing Dask cluster.
 On this machine (no scheduler) a pool of threads of this process each hands its runs to an
 engine process of its own, started by its first run and kept to the end: the workers start
 once, and nothing but the runs is paid for (a LocalCluster's processes took seconds to start and
-to register the FMU). On a cluster every run is one task (`runner.run_task`), submitted with `retries=` so that a task whose
-attempt raised runs again; a task whose worker died (a crash, the OOM killer, a lost machine) is
+to register the FMU). A run whose engine crashed is a row with its error (the thread's next run
+starts a new engine). On a cluster every run is one task (`runner.run_task`), submitted with
+`retries=` so that a task whose attempt raised runs again; a task whose worker died (a crash,
+the OOM killer, a lost machine) is
 rescheduled by the scheduler on another worker anyway (up to distributed's
 `scheduler.allowed-failures`, 3 by default). At most a window of tasks is in flight, the longest
 runs first, so that a sweep of any size keeps the scheduler light and the workers busy to the end.
