@@ -16,6 +16,7 @@ pub mod protocol;
 mod roads;
 mod run;
 pub mod serve;
+pub mod spectral;
 pub mod surface;
 
 pub use analysis::{Analysis, OutputMetrics};

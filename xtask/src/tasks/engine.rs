@@ -24,9 +24,13 @@ pub fn run(args: &[String]) -> Result<()> {
     }
 }
 
-/// Builds the release xtask (cargo rebuilds only what changed) and returns its path: the
-/// program to run as `<path> engine serve DIR`.
+/// Builds the release xtask into <target>/engine (cargo rebuilds only what changed) and returns
+/// its path: the program to run as `<path> engine serve DIR`. A target folder of its own,
+/// because xtask builds vehicle-cargo as a dependency (its rlib alone) and the FMU's library is
+/// built with `--lib` (cdylib and rlib): in one folder the two builds share its artifacts, each
+/// invalidated the other, and every sweep recompiled vehicle-cargo and xtask (80 s on 2 cores).
 pub fn build() -> Result<PathBuf> {
-    command::run(command::cargo().args(["build", "--quiet", "--release", "-p", "xtask"]))?;
-    Ok(paths::target_dir().join("release").join(format!("xtask{}", std::env::consts::EXE_SUFFIX)))
+    let target = paths::target_dir().join("engine");
+    command::run(command::cargo().args(["build", "--quiet", "--release", "-p", "xtask", "--target-dir"]).arg(&target))?;
+    Ok(target.join("release").join(format!("xtask{}", std::env::consts::EXE_SUFFIX)))
 }

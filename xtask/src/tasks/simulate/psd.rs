@@ -36,36 +36,68 @@ impl Density {
     }
 }
 
+/// The spectrum of `name` in its display unit, if it is an acceleration (`spectrum` gives it
+/// in SI units).
+fn density(name: &'static str, spectrum: impl FnOnce() -> Spectrum) -> Option<Density> {
+    let unit = units::of(name).filter(|u| [units::ACCELERATION, units::ANGULAR_ACCELERATION].contains(u))?;
+    let (unit, factor) = units::shown(unit);
+    Some(Density { name, unit, spectrum: spectrum().scaled(factor) })
+}
+
 /// The spectra of a trace's accelerations over t >= RMS_FROM.
 fn spectra(trace: &Trace, segment: f64) -> Vec<Density> {
     let samples = (segment / trace.step).round() as usize;
-    trace
-        .recorded()
-        .filter_map(|(name, x)| {
-            let unit = units::of(name).filter(|u| [units::ACCELERATION, units::ANGULAR_ACCELERATION].contains(u))?;
-            let (unit, factor) = units::shown(unit);
-            Some(Density { name, unit, spectrum: welch::psd(x, trace.step, samples).scaled(factor) })
-        })
-        .collect()
+    trace.recorded().filter_map(|(name, x)| density(name, || welch::psd(x, trace.step, samples))).collect()
 }
 
-/// Writes the spectra, prints their Grms and the profile comparison, and draws the figure.
+/// Writes the Welch spectra of the traces, prints their Grms and the profile comparison, and
+/// draws the figure.
 pub fn run(options: &Options, psd: &Psd, traces: &[Trace]) -> Result<()> {
-    let mut runs = Vec::new();
+    let runs: Vec<(Suspension, Vec<Density>)> =
+        traces.iter().map(|trace| (trace.suspension, spectra(trace, psd.segment))).collect();
+    let df = runs.first().and_then(|(_, d)| d.first()).map_or(f64::NAN, |d| d.spectrum.frequency_hz[1]);
+    let estimate =
+        format!("Welch: Hann window, {:.4} s segments = {df:.4} Hz bins, 50 % overlap, t >= {RMS_FROM} s", 1.0 / df);
+    report(options, psd, runs, &estimate, 0.5 / options.step)
+}
+
+/// The same from the spectral engine's exact PSDs (per suspension, every output's, in SI
+/// units), which reach `top_hz`.
+pub fn run_exact(
+    options: &Options,
+    psd: &Psd,
+    spectra: Vec<(Suspension, Vec<(&'static str, Spectrum)>)>,
+    top_hz: f64,
+) -> Result<()> {
+    let runs = spectra
+        .into_iter()
+        .map(|(suspension, named)| {
+            (suspension, named.into_iter().filter_map(|(name, spectrum)| density(name, || spectrum)).collect())
+        })
+        .collect();
+    let estimate = "exact: the linearization's transfer functions under the road's PSD, stationary response";
+    report(options, psd, runs, estimate, top_hz)
+}
+
+fn report(
+    options: &Options,
+    psd: &Psd,
+    runs: Vec<(Suspension, Vec<Density>)>,
+    estimate: &str,
+    top_hz: f64,
+) -> Result<()> {
     let mut files = Vec::new();
-    for trace in traces {
-        let densities = spectra(trace, psd.segment);
+    for (suspension, densities) in &runs {
         if densities.is_empty() {
             return Err("--psd: none of the recorded columns is an acceleration (see --columns)".into());
         }
-        let path = options.out.join(format!("psd_{}.csv", trace.suspension.name()));
-        write_csv(&path, &densities)?;
+        let path = options.out.join(format!("psd_{}.csv", suspension.name()));
+        write_csv(&path, densities)?;
         eprintln!("xtask simulate: wrote {}", path.display());
         files.push(path);
-        runs.push((trace.suspension, densities));
     }
-    print!("{}", grms_table(psd, &runs));
-    print!("{}", comparison(psd, &runs, 0.5 / options.step));
+    print!("{}", grms_table(psd, &runs, estimate));
+    print!("{}", comparison(psd, &runs, top_hz));
     draw(&options.out, psd, &files)
 }
 
@@ -85,15 +117,12 @@ fn write_csv(path: &Path, densities: &[Density]) -> Result<()> {
 
 /// How the spectra were estimated, then per output the RMS over the band (Grms for the ones in
 /// g) and the frequency of the spectrum's peak, per suspension.
-fn grms_table(psd: &Psd, runs: &[(Suspension, Vec<Density>)]) -> String {
+fn grms_table(psd: &Psd, runs: &[(Suspension, Vec<Density>)], estimate: &str) -> String {
     let (lo, hi) = psd.band;
-    let df = runs[0].1[0].spectrum.frequency_hz[1];
     let mut text = format!(
-        "\nPSD (Welch: Hann window, {:.4} s segments = {df:.4} Hz bins, 50 % overlap, t >= {RMS_FROM} s)\n\
+        "\nPSD ({estimate})\n\
          RMS over {lo}-{hi} Hz from the PSD (Grms for the accelerations in g), and the PSD's peak\n{:<18} {:<8}",
-        1.0 / df,
-        "output",
-        "unit"
+        "output", "unit"
     );
     for (suspension, _) in runs {
         text += &format!(" {:>11} {:>8}", format!("RMS {}", suspension.name()), "peak Hz");
@@ -113,8 +142,9 @@ fn grms_table(psd: &Psd, runs: &[(Suspension, Vec<Density>)]) -> String {
 
 /// The floor under the cargo against the profile, per octave band: Grms of each and their
 /// ratio, with where the simulated road is harsher ("above") or gentler ("below") than the
-/// test. Bands from the Nyquist frequency up were not simulated and say so.
-fn comparison(psd: &Psd, runs: &[(Suspension, Vec<Density>)], nyquist: f64) -> String {
+/// test. Bands from the spectra's top (the Nyquist frequency, or the spectral engine's grid's
+/// end) up were not simulated and say so.
+fn comparison(psd: &Psd, runs: &[(Suspension, Vec<Density>)], top_hz: f64) -> String {
     let profile = &psd.profile;
     let floors: Vec<(Suspension, &Spectrum)> = runs
         .iter()
@@ -144,7 +174,7 @@ fn comparison(psd: &Psd, runs: &[(Suspension, Vec<Density>)], nyquist: f64) -> S
         text += &format!("{:<14} {:>12.4}", format!("{}-{}", band.lo_hz, band.hi_hz), band.profile_grms);
         for per_run in &bands {
             let band = &per_run[b];
-            text += &format!(" {:>10.4} {:>14}", band.simulated_grms, verdict(band, nyquist));
+            text += &format!(" {:>10.4} {:>14}", band.simulated_grms, verdict(band, top_hz));
         }
         text += "\n";
     }
@@ -153,19 +183,19 @@ fn comparison(psd: &Psd, runs: &[(Suspension, Vec<Density>)], nyquist: f64) -> S
         let simulated = spectrum.band_rms(lo, hi);
         let overall =
             profile::BandComparison { lo_hz: lo, hi_hz: hi, simulated_grms: simulated, profile_grms: profile.grms() };
-        text += &format!(" {simulated:>10.4} {:>14}", verdict(&overall, nyquist));
+        text += &format!(" {simulated:>10.4} {:>14}", verdict(&overall, top_hz));
     }
-    text + "\n(ratio: simulated / profile Grms; * the band reaches above the Nyquist frequency)\n"
+    text + &format!("\n(ratio: simulated / profile Grms; * the band reaches above the spectra's top, {top_hz} Hz)\n")
 }
 
 /// "0.52 below", "3.1 above", or why there is no ratio.
-fn verdict(band: &profile::BandComparison, nyquist: f64) -> String {
-    if band.lo_hz >= nyquist {
+fn verdict(band: &profile::BandComparison, top_hz: f64) -> String {
+    if band.lo_hz >= top_hz {
         return "not simulated".to_owned();
     }
     let ratio = band.simulated_grms / band.profile_grms;
     let side = if ratio > 1.0 { "above" } else { "below" };
-    let partly = if band.hi_hz > nyquist { "*" } else { "" };
+    let partly = if band.hi_hz > top_hz { "*" } else { "" };
     format!("{ratio:.3} {side}{partly}")
 }
 
