@@ -166,9 +166,10 @@ def document(results: Mapping[Key, Outcome], seconds: float, surface: str = "") 
              "are of the time after the warm-up; \"first upper lift-off\" is the time from the start of the run "
              "(the truck starts at rest, at equilibrium on the road under it).", "",
              *([surface, ""] if surface else []),
-             "The gas warms up over a run in this mode (docs/model.md): over a minute on the rougher roads "
-             "the rear rises by millimetres, which changes the margins slowly; the table is for a truck "
-             "started at its design height.", ""]
+             "The mode's end stops (bump and rebound, 70–80 mm from ride height) and chambers that exchange "
+             "heat with their walls (hA1 = 1.5, hA2 = 2.5 W/K) are at their defaults: the gas settles a few "
+             "kelvin above T0 within minutes and the rear stays within millimetres of its design height "
+             "(docs/model.md, \"Long runs\").", ""]
     lines += table(results)
     lines += ["", "Findings, read off the table:", ""]
     lines += findings(results)
