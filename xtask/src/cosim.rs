@@ -32,7 +32,7 @@ pub const SENSORS: [&str; 6] = ["h_rl", "h_rr", "h_rl_vel", "h_rr_vel", "body_rl
 pub const VALVES: [&str; 2] = ["valve_rl", "valve_rr"];
 
 /// The road inputs of VehicleCargo.
-const ROAD: [&str; 4] = ["q1", "q2", "q3", "q4"];
+pub const ROAD: [&str; 4] = ["q1", "q2", "q3", "q4"];
 
 /// A loaded FMU binary and its variable table.
 pub struct Fmu {

@@ -5,6 +5,7 @@
 //! the calls on an instance are grouped by what they are for in the files below it (their
 //! `impl` blocks see the private fields declared here).
 
+pub mod fmi3;
 mod instance;
 mod model_exchange;
 #[macro_use]

@@ -1,9 +1,11 @@
-//! The archives the tasks write and read: the FMUs (what goes into one, byte for byte, and what a
-//! task takes out of a packed one) and the SSPs of the systems (`ssp`). Entry names, the GUID
+//! The archives the tasks write and read: the FMUs (what goes into one, byte for byte, what a
+//! task takes out of a packed one, and the reference results a run of it adds:
+//! `reference_results`) and the SSPs of the systems (`ssp`). Entry names, the GUID
 //! rule and the fixed archive layout are written here once, below every task, so that packing
 //! (`cargo xtask fmu`), running (`simulate`, `bench`) and the wine test agree on them.
 
 mod read;
+pub mod reference_results;
 mod sources;
 pub mod ssp;
 mod write;

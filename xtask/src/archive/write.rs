@@ -54,6 +54,14 @@ fn contains(haystack: &[u8], needle: &[u8]) -> bool {
     !needle.is_empty() && haystack.windows(needle.len()).any(|window| window == needle)
 }
 
+/// Every entry's options but its permissions: deflated, with a fixed time stamp and system.
+pub(super) fn entry_options() -> SimpleFileOptions {
+    SimpleFileOptions::default()
+        .compression_method(CompressionMethod::Deflated)
+        .last_modified_time(DateTime::DEFAULT)
+        .system(System::Unix)
+}
+
 /// The archive's entries in a fixed order with a fixed time stamp, system and permissions, so
 /// that nothing but the contents decides its bytes. `win64` is the DLL, when it was built.
 pub fn write_archive<W: Write + Seek>(
@@ -64,10 +72,7 @@ pub fn write_archive<W: Write + Seek>(
     binary: &[u8],
     win64: Option<&[u8]>,
 ) -> Result<W> {
-    let options = SimpleFileOptions::default()
-        .compression_method(CompressionMethod::Deflated)
-        .last_modified_time(DateTime::DEFAULT)
-        .system(System::Unix);
+    let options = entry_options();
     let mut archive = ZipWriter::new(sink);
     let entries = [
         Some((MODEL_DESCRIPTION_ENTRY.to_owned(), texts.model_description.as_bytes(), 0o644)),

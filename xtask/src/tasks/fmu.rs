@@ -1,7 +1,8 @@
 //! `cargo xtask fmu`: builds the release libraries of the workspace's FMUs (and their win64 DLLs
 //! when the cross toolchain is installed) and packs each into `target/fmu/<modelIdentifier>.fmu`
 //! (VehicleCargo, RoadProfile and ValveController; the FMI 3.0 archive of each of the same
-//! binaries into `target/fmu/fmi3/<modelIdentifier>.fmu`), then the SSPs of the systems: road_truck
+//! binaries into `target/fmu/fmi3/<modelIdentifier>.fmu`), each with the reference results of a run
+//! of it (FMI-LS-REF), then the SSPs of the systems: road_truck
 //! (VehicleCargo and RoadProfile) and semi_active (the three). Most other tasks start with `build`.
 
 use std::fs;
@@ -24,7 +25,7 @@ pub fn build() -> Result<PathBuf> {
 
 /// Builds the release libraries (and the win64 DLLs, see `win64::build_if_possible`), writes
 /// every archive of `FMUS` (atomically: temp file, then rename) and prints its path and size,
-/// then packs each SSP of `ssp::SYSTEMS` from the FMUs it names. Returns the path of
+/// adds the reference results of a run of each (`archive::reference_results`), then packs each SSP of `ssp::SYSTEMS` from the FMUs it names. Returns the path of
 /// VehicleCargo's FMU.
 pub fn build_with(requirement: win64::Requirement) -> Result<PathBuf> {
     build_libraries(&FMUS)?;
@@ -36,6 +37,9 @@ pub fn build_with(requirement: win64::Requirement) -> Result<PathBuf> {
             pack_built(fmu, Standard::Fmi3, dll, &fmu.fmu_path_of(Standard::Fmi3))?;
         }
         packed.push(pack_built(fmu, Standard::Fmi2, dll, &fmu.fmu_path())?);
+    }
+    for standard in [Standard::Fmi2, Standard::Fmi3] {
+        archive::reference_results::add(standard)?;
     }
     for system in archive::ssp::SYSTEMS {
         let fmus: Vec<PathBuf> = FMUS
