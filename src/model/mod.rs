@@ -8,6 +8,7 @@ pub mod elements;
 pub mod exact;
 pub mod nonlinear;
 pub mod params;
+pub mod range;
 pub mod rk4;
 pub mod sensors;
 pub mod simulation;

@@ -1,0 +1,190 @@
+//! Saying when the model no longer holds (docs/validity.md, "What the FMU checks"). The linear
+//! model's equations need every cushion corner compressed, every tyre loaded, small angles and
+//! pressures near P10; the nonlinear mode's need only the small angles (its gas laws, tyres and
+//! cushions hold the rest). The check reads values the state already has (a few comparisons per
+//! step); only a condition met for the first time is described, once per run.
+
+use super::dof;
+use super::params::{ModelType, Suspension};
+use super::sensors::cushion_margins;
+use super::simulation::Simulation;
+use super::state_space::Inputs;
+
+/// One condition of the mode's range; its value is its bit in the `out_of_range` output, so that
+/// one failing condition reads as its own number and several as their sum.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Condition {
+    /// A cushion corner has lifted off (a margin ≤ 0): the linear cushion pulls.
+    CushionLiftOff = 1,
+    /// A tyre carries no load (total wheel load ≤ 0): the linear tyre pulls.
+    TyreLiftOff = 2,
+    /// |pitch| or |roll| of the body or a cargo layer reaches [`LARGE_ANGLE`].
+    LargeAngle = 4,
+    /// A chamber's pressure is [`PRESSURE_BAND`]·P10 or more from P10.
+    PressureFar = 8,
+}
+
+impl Condition {
+    pub const ALL: [Condition; 4] =
+        [Condition::CushionLiftOff, Condition::TyreLiftOff, Condition::LargeAngle, Condition::PressureFar];
+
+    pub fn bit(self) -> u32 {
+        self as u32
+    }
+
+    /// A short name (the sweeps' and `simulate`'s column of its share of time).
+    pub fn name(self) -> &'static str {
+        match self {
+            Condition::CushionLiftOff => "cushion_lift_off",
+            Condition::TyreLiftOff => "tyre_lift_off",
+            Condition::LargeAngle => "large_angle",
+            Condition::PressureFar => "pressure_far_from_P10",
+        }
+    }
+
+    /// The conditions of `code` (an `out_of_range` value), in order.
+    pub fn of(code: u32) -> impl Iterator<Item = Condition> {
+        Condition::ALL.into_iter().filter(move |c| code & c.bit() != 0)
+    }
+}
+
+/// Where sin θ ≈ θ errs by 0.17 %, rad.
+pub const LARGE_ANGLE: f64 = 0.1;
+/// Where the linearized chamber pressure errs by about a percent, as a share of P10.
+pub const PRESSURE_BAND: f64 = 0.2;
+
+/// The angles checked, with their interface names.
+const ANGLES: [(usize, &str); 6] = [
+    (dof::BODY_PITCH, "body_pitch"),
+    (dof::BODY_ROLL, "body_roll"),
+    (dof::CARGO1_PITCH, "cargo1_pitch"),
+    (dof::CARGO1_ROLL, "cargo1_roll"),
+    (dof::CARGO2_PITCH, "cargo2_pitch"),
+    (dof::CARGO2_ROLL, "cargo2_roll"),
+];
+const CORNERS: [&str; 4] = ["fl", "fr", "rl", "rr"];
+const CUSHIONS: [&str; 2] = ["cushion1_margin", "cushion2_margin"];
+
+/// The checks of one run: the limits it needs (computed once) and what it has reported.
+#[derive(Clone, Debug)]
+pub struct Monitor {
+    /// The linear model's static tyre loads (N); None in the nonlinear mode, which checks
+    /// angles only.
+    linear: Option<Linear>,
+    /// The conditions already described (a bit set).
+    reported: u32,
+}
+
+#[derive(Clone, Debug)]
+struct Linear {
+    static_loads: Inputs,
+    /// P10 the chambers run at, and whether there are any (air springs).
+    p10: Option<f64>,
+}
+
+impl Monitor {
+    pub fn new(sim: &Simulation) -> Self {
+        let p = sim.params();
+        let linear = (p.model_type == ModelType::Linear).then(|| Linear {
+            static_loads: sim.static_wheel_loads().unwrap_or_else(Inputs::zeros),
+            p10: (p.rear_suspension == Suspension::Air).then(|| p.p10_used()),
+        });
+        Monitor { linear, reported: 0 }
+    }
+
+    /// The failing conditions at the current point (inputs q moving at q_rate), as a bit set: 0
+    /// while the mode holds.
+    pub fn code(&self, sim: &Simulation, q: &Inputs, q_rate: &Inputs) -> u32 {
+        let x = sim.state();
+        let mut code = 0;
+        if ANGLES.iter().any(|&(i, _)| x[i].abs() >= LARGE_ANGLE) {
+            code |= Condition::LargeAngle.bit();
+        }
+        let Some(linear) = &self.linear else { return code };
+        if cushion_margins(sim.params(), x).iter().any(|&m| m <= 0.0) {
+            code |= Condition::CushionLiftOff.bit();
+        }
+        let loads = sim.wheel_loads(q, q_rate);
+        if (0..4).any(|w| linear.static_loads[w] + loads[w] <= 0.0) {
+            code |= Condition::TyreLiftOff.bit();
+        }
+        if let Some(p10) = linear.p10 {
+            let far = |p: f64| (p - p10).abs() >= PRESSURE_BAND * p10;
+            if sim.pressures().iter().any(|&(p1, p2)| far(p1) || far(p2)) {
+                code |= Condition::PressureFar.bit();
+            }
+        }
+        code
+    }
+
+    /// What to tell the user at the current point: each failing condition not reported before,
+    /// with the element and the value that fail it (then it is reported).
+    pub fn news(&mut self, sim: &Simulation, q: &Inputs, q_rate: &Inputs) -> Vec<String> {
+        let new = self.code(sim, q, q_rate) & !self.reported;
+        if new == 0 {
+            return Vec::new();
+        }
+        self.reported |= new;
+        Condition::of(new).map(|c| self.describe(c, sim, q, q_rate)).collect()
+    }
+
+    fn describe(&self, condition: Condition, sim: &Simulation, q: &Inputs, q_rate: &Inputs) -> String {
+        let x = sim.state();
+        let mode = if self.linear.is_some() { "linear" } else { "nonlinear" };
+        let what = match condition {
+            Condition::LargeAngle => {
+                let &(i, name) = ANGLES.iter().max_by(|a, b| x[a.0].abs().total_cmp(&x[b.0].abs())).expect("six");
+                format!(
+                    "a large angle: {name} = {:.3} rad (|angle| >= {LARGE_ANGLE} rad: the small-angle kinematics err)",
+                    x[i]
+                )
+            }
+            Condition::CushionLiftOff => {
+                let margins = cushion_margins(sim.params(), x);
+                let k = if margins[0] <= margins[1] { 0 } else { 1 };
+                format!(
+                    "a cushion lifts off: {} = {:.2} mm (a corner of the {} cargo layer is off its cushion, which the linear cushion holds by pulling)",
+                    CUSHIONS[k],
+                    1e3 * margins[k],
+                    ["lower", "upper"][k]
+                )
+            }
+            Condition::TyreLiftOff => {
+                let statics = self.linear.as_ref().map_or(Inputs::zeros(), |l| l.static_loads);
+                let total = statics + sim.wheel_loads(q, q_rate);
+                let w = (0..4).min_by(|&a, &b| total[a].total_cmp(&total[b])).expect("four");
+                format!(
+                    "a tyre lifts off: wheel_load_{c} + static_wheel_load_{c} = {:.0} N (the linear tyre pulls the wheel down)",
+                    total[w],
+                    c = CORNERS[w]
+                )
+            }
+            Condition::PressureFar => {
+                let p10 = self.linear.as_ref().and_then(|l| l.p10).unwrap_or(f64::NAN);
+                let pressures = sim.pressures();
+                let all = [
+                    ("p1_rl", pressures[0].0),
+                    ("p2_rl", pressures[0].1),
+                    ("p1_rr", pressures[1].0),
+                    ("p2_rr", pressures[1].1),
+                ];
+                let (name, p) =
+                    all.into_iter().max_by(|a, b| (a.1 - p10).abs().total_cmp(&(b.1 - p10).abs())).expect("four");
+                format!(
+                    "a pressure far from P10: {name} = {:.0} kPa, {:+.0} % of P10 = {:.0} kPa (beyond ±{:.0} % the linearized gas law errs)",
+                    p / 1e3,
+                    100.0 * (p - p10) / p10,
+                    p10 / 1e3,
+                    100.0 * PRESSURE_BAND
+                )
+            }
+        };
+        format!(
+            "the {mode} model leaves its range (out_of_range += {}): {what}; reported once per run, out_of_range says when at every step",
+            condition.bit()
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests;
