@@ -64,6 +64,19 @@ impl<M: Model> Life<M> {
         Ok(warnings)
     }
 
+    /// What the running model says of the point it has reached ([`crate::Running::news`]),
+    /// each message led by the function and the time (to the microsecond: a sum of steps is
+    /// no round number).
+    pub fn news(&mut self, function: &str) -> Vec<String> {
+        let time = (self.time * 1e6).round() / 1e6;
+        match &mut self.phase {
+            Phase::Running { model, .. } => {
+                model.news().into_iter().map(|message| format!("{function} at t = {time} s: {message}")).collect()
+            }
+            Phase::Configuring { .. } => Vec::new(),
+        }
+    }
+
     /// A communication step from `t` by `h`: `t` must be the current time and the step must
     /// end finite and not after the stop time.
     pub fn do_step(&mut self, t: f64, h: f64) -> ModelResult<()> {

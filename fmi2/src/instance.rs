@@ -154,7 +154,23 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn do_step(&mut self, t: f64, h: f64) -> Status {
-        self.run(Call::DoStep, "fmi2DoStep", |i| i.life.do_step(t, h).map(|_| Status::Ok))
+        self.run(Call::DoStep, "fmi2DoStep", |i| {
+            i.life.do_step(t, h)?;
+            let news = i.life.news("fmi2DoStep");
+            Ok(i.warn(&news))
+        })
+    }
+
+    /// Logs each message as a warning: fmi2Warning if there was one, else fmi2OK.
+    pub(crate) fn warn(&self, messages: &[String]) -> Status {
+        for message in messages {
+            self.log.log(Status::Warning, message);
+        }
+        if messages.is_empty() {
+            Status::Ok
+        } else {
+            Status::Warning
+        }
     }
 
     /// No asynchronous stepping, so there is never a step to cancel.

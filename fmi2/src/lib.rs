@@ -82,4 +82,11 @@ pub trait Model: Values {
 pub trait Running: Values {
     /// Advances the model by h (time itself is kept by the FMI layer).
     fn do_step(&mut self, h: f64) -> ModelResult<()>;
+    /// What the user should hear about the point just reached (after a communication step, or
+    /// a Model Exchange host's completed integrator step), e.g. that the model left its range
+    /// there: the layer logs each message as a warning with the time, and the call returns
+    /// fmi2Warning. Each is said once; a model with nothing to say need not implement it.
+    fn news(&mut self) -> Vec<String> {
+        Vec::new()
+    }
 }

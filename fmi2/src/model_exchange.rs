@@ -53,11 +53,15 @@ where
         })
     }
 
-    /// No step event: the host goes on integrating.
-    pub fn completed_integrator_step(&mut self) -> Result<(bool, bool), Status> {
-        let status = self.run(Call::CompletedIntegratorStep, "fmi2CompletedIntegratorStep", |_| Ok(Status::Ok));
+    /// No step event: the host goes on integrating; what the model says of the accepted point
+    /// is logged (fmi2Warning then).
+    pub fn completed_integrator_step(&mut self) -> Result<(bool, bool, Status), Status> {
+        let status = self.run(Call::CompletedIntegratorStep, "fmi2CompletedIntegratorStep", |i| {
+            let news = i.life.news("fmi2CompletedIntegratorStep");
+            Ok(i.warn(&news))
+        });
         match status {
-            Status::Ok => Ok((false, false)),
+            Status::Ok | Status::Warning => Ok((false, false, status)),
             s => Err(s),
         }
     }

@@ -249,8 +249,25 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn do_step(&mut self, t: f64, h: f64) -> (Status, StepResult) {
-        let status = self.run(Call::DoStep, "fmi3DoStep", |i| i.life.do_step(t, h));
-        (status, StepResult { last_successful_time: self.life.time })
+        let mut news = Vec::new();
+        let status = self.run(Call::DoStep, "fmi3DoStep", |i| {
+            i.life.do_step(t, h)?;
+            news = i.life.news("fmi3DoStep");
+            Ok(())
+        });
+        (self.warn(status, &news), StepResult { last_successful_time: self.life.time })
+    }
+
+    /// After a call that succeeded with `status`: logs each message as a warning, and the call
+    /// returns fmi3Warning if there was one.
+    pub(crate) fn warn(&self, status: Status, messages: &[String]) -> Status {
+        if status != Status::Ok || messages.is_empty() {
+            return status;
+        }
+        for message in messages {
+            self.log.log(Status::Warning, message);
+        }
+        Status::Warning
     }
 
     pub fn get_output_derivatives(&mut self, vrs: &[u32], orders: &[i32], values: &mut [f64]) -> Status {

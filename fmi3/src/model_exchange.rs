@@ -51,9 +51,15 @@ where
         self.run(Call::UpdateDiscreteStates, "fmi3UpdateDiscreteStates", |_| Ok(()))
     }
 
-    /// No step event and no termination: the host goes on integrating.
+    /// No step event and no termination: the host goes on integrating; what the model says of
+    /// the accepted point is logged (fmi3Warning then).
     pub fn completed_integrator_step(&mut self) -> Status {
-        self.run(Call::CompletedIntegratorStep, "fmi3CompletedIntegratorStep", |_| Ok(()))
+        let mut news = Vec::new();
+        let status = self.run(Call::CompletedIntegratorStep, "fmi3CompletedIntegratorStep", |i| {
+            news = i.life.news("fmi3CompletedIntegratorStep");
+            Ok(())
+        });
+        self.warn(status, &news)
     }
 
     pub fn set_time(&mut self, t: f64) -> Status {

@@ -61,9 +61,9 @@ where
     const F: &str = "fmi2CompletedIntegratorStep";
     with::<M>(c, F, |i| match (enter_event.as_mut(), terminate.as_mut()) {
         (Some(enter_event), Some(terminate)) => match i.completed_integrator_step() {
-            Ok((event, stop)) => {
+            Ok((event, stop, status)) => {
                 (*enter_event, *terminate) = (event as Boolean, stop as Boolean);
-                Status::Ok
+                status
             }
             Err(status) => status,
         },
