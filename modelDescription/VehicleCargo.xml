@@ -859,6 +859,10 @@
       description="linear: the paper's linearized model; nonlinear: large motion (gas laws of the air springs, lift-off of tyres and cargo, gravity explicit; needs integrator = adaptive or rk4)">
     <Enumeration declaredType="ModelType" start="1"/>
   </ScalarVariable>
+  <ScalarVariable name="out_of_range" valueReference="167" causality="output" variability="continuous" initial="calculated"
+      description="0 while the running mode holds, else the sum of the numbers of the conditions that fail: 1 a cushion corner lifted off (a margin at or below 0), 2 a tyre without load (total wheel load at or below 0), 4 |pitch| or |roll| of the body or a cargo layer at 0.1 rad or more, 8 a chamber pressure 20 % of P10 or more from P10; the linear mode checks all, the nonlinear mode (which holds lift-off and the gas laws) only 4. The log names the first of each (condition, element, time) once per run. Piecewise constant: its derivatives are 0, so no dependencies are declared">
+    <Real unit="1"/>
+  </ScalarVariable>
   </ModelVariables>
 
 </fmiModelDescription>

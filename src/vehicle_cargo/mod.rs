@@ -469,6 +469,8 @@ fn linear_response(
         .iter()
         .map(|&vr| match VARIABLES[vr as usize].causality {
             Causality::CalculatedParameter => 0.0,
+            // Piecewise constant: zero wherever it has a derivative.
+            _ if vr == vr::OUT_OF_RANGE => 0.0,
             _ => (moved[vr as usize] - base[vr as usize]) / step * scale,
         })
         .collect();

@@ -11,6 +11,7 @@ use super::{ACCELERATIONS, BODY_CORNER_VELOCITIES, COMPRESSIONS, COMPRESSION_RAT
 use super::{PRESSURES, SPRING_FORCES, STATIC_WHEEL_LOADS, WHEEL_LOADS};
 use crate::fmi::{Causality, ModelResult, Reader, Running, Values, Writer};
 use crate::model::nonlinear::EVENTS;
+use crate::model::range::Monitor;
 use crate::model::state_space::is_zero;
 use crate::model::{dof, sensors, Inputs, Simulation, Valves};
 
@@ -63,6 +64,9 @@ pub struct Run {
     observed: Vec<f64>,
     /// Which groups in `observed` are those of the current point, by `Group as usize`.
     valid: [bool; 3],
+    /// Whether the mode holds at the current point, and what of it has been logged (once per
+    /// condition per run: a restored FMU state keeps it, a serialized one starts afresh).
+    monitor: Monitor,
 }
 
 impl Run {
@@ -70,7 +74,9 @@ impl Run {
     pub fn at_equilibrium(c: &Configuration) -> ModelResult<Run> {
         let mut sim = Simulation::at_equilibrium(c.params.clone(), &c.inputs).map_err(describe)?;
         sim.set_valves(c.valves).map_err(describe)?;
+        let monitor = Monitor::new(&sim);
         Ok(Run {
+            monitor,
             sim,
             inputs: c.inputs,
             slopes: c.slopes,
@@ -146,6 +152,7 @@ impl Run {
     /// The outputs a vehicle subsystem reads besides accelerations (docs/model.md, "Ports").
     fn sensors(&mut self) {
         let sim = &self.sim;
+        let out_of_range = self.monitor.code(sim, &self.inputs, &self.road_rate());
         let values = &mut self.observed;
         let corners = [
             (COMPRESSIONS, sim.compressions()),
@@ -167,6 +174,7 @@ impl Run {
             values[vr as usize] = margin;
         }
         values[vr::SEAT_ACC_Z_WK as usize] = sim.weighted_seat_acceleration();
+        values[vr::OUT_OF_RANGE as usize] = out_of_range as f64;
     }
 
     /// The displacements and velocities, and the other states and derivatives that are locals
@@ -274,7 +282,8 @@ impl Run {
                 let margins = sensors::cushion_margin_rates(self.sim.params(), self.sim.state(), &xdot);
                 MARGINS.iter().position(|&v| v == vr).map(|i| margins[i])
             })
-            .or_else(|| (vr == vr::SEAT_ACC_Z_WK).then(|| ss.weighted_seat_acceleration(&xdot)));
+            .or_else(|| (vr == vr::SEAT_ACC_Z_WK).then(|| ss.weighted_seat_acceleration(&xdot)))
+            .or_else(|| (vr == vr::OUT_OF_RANGE).then_some(0.0));
         rate.ok_or_else(|| format!("value reference {vr} is not an output"))
     }
 }
@@ -384,5 +393,11 @@ impl Running for Run {
         self.invalidate();
         self.slopes = Inputs::zeros();
         self.sim.step(h, &q, &slopes)
+    }
+
+    /// The conditions of the mode's range that fail here for the first time in the run.
+    fn news(&mut self) -> Vec<String> {
+        let rate = self.road_rate();
+        self.monitor.news(&self.sim, &self.inputs, &rate)
     }
 }

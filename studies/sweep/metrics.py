@@ -2,7 +2,8 @@
 
 Column names are `<metric>.<output>` (docs/sweeps.md, "Metrics"): rms, ms, peak, psd_peak<i>_hz
 and psd_peak<i>, grms (in g) and band_rms over a band, awz and vdv (ISO 2631-1), lift_off (the
-fraction of time below zero), E_rms and E_ms against the baseline run. The native engine
+fraction of time below zero), out_of_range (the share of time the FMU's mode does not hold: any
+condition, then each; the native engine only), E_rms and E_ms against the baseline run. The native engine
 computes them (`native_metrics` only maps its answer to columns and finds the PSD's peaks);
 `run_metrics` computes the ones the fmpy cross-check compares from a time series.
 """
@@ -64,6 +65,8 @@ def native_metrics(answer, metrics):
             out[f"{kind}.{o}"] = got[o][kind]
     for o in metrics.get("lift_off", []):
         out[f"lift_off.{o}"] = got[o]["below_zero"]
+    for condition, share in (answer.get("out_of_range") or {}).items():
+        out[f"out_of_range.{condition}"] = share
     return out
 
 

@@ -138,6 +138,8 @@ pub struct Instance<'lib> {
     library: &'lib Library,
     component: Component,
     log: Box<LogSink>,
+    /// How many of the log's records `check` has printed (each warning is printed once).
+    printed: std::cell::Cell<usize>,
     // Kept alive for the instance's lifetime: the FMU may hold on to the pointer.
     _callbacks: Box<CallbackFunctions>,
 }

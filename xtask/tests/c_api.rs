@@ -38,10 +38,13 @@ fn outputs(fmu: &Instance) -> Outputs {
     y
 }
 
-/// Step `k` (from t = k·H) with inputs `q`; the outputs at its end.
+/// Step `k` (from t = k·H) with inputs `q`; the outputs at its end. fmi2Warning is a step taken
+/// whose end the linear model no longer describes (it logged which condition failed).
 fn step_with(fmu: &mut Instance, k: usize, q: [f64; 4]) -> Outputs {
     assert_eq!(fmu.set_real(&INPUTS.map(vr), &q), Status::Ok);
-    assert_eq!(fmu.do_step(k as f64 * H, H), Status::Ok, "step {k}: {:#?}", fmu.log());
+    let status = fmu.do_step(k as f64 * H, H);
+    let said = |fmu: &Instance| fmu.log().last().is_some_and(|r| r.message.contains("leaves its range"));
+    assert!(status == Status::Ok || status == Status::Warning && said(fmu), "step {k}: {status:?} {:#?}", fmu.log());
     outputs(fmu)
 }
 

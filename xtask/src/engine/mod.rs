@@ -19,4 +19,4 @@ pub mod serve;
 
 pub use analysis::{Analysis, OutputMetrics};
 pub use case::{Case, Inputs, RoadCase, Value};
-pub use run::{Engine, Outcome};
+pub use run::{Engine, OutOfRange, Outcome};

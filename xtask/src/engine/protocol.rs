@@ -113,7 +113,9 @@ fn read_rows(path: &str) -> Result<Vec<[f64; 4]>, String> {
         .collect())
 }
 
-/// The answer to a case: `{"id", "error", "copied", "initial", "outputs": {name: metrics}}`.
+/// The answer to a case: `{"id", "error", "copied", "initial", "out_of_range", "outputs": {name:
+/// metrics}}`; `out_of_range` is `{"any": share, condition: share, …}` for an FMU that says when
+/// its model leaves its range, else null.
 pub fn answer(id: &str, outputs: &[String], result: &Result<Outcome, String>) -> String {
     let mut json = format!("{{\"id\":{}", string(id));
     match result {
@@ -124,10 +126,11 @@ pub fn answer(id: &str, outputs: &[String], result: &Result<Outcome, String>) ->
                 outcome.copied.iter().map(|(name, value)| format!("{}:{}", string(name), number(*value))).collect();
             json += &copied.join(",");
             json += &format!(
-                "}},\"seconds\":{},\"instance_run\":{},\"initial\":{},\"outputs\":{{",
+                "}},\"seconds\":{},\"instance_run\":{},\"initial\":{},\"out_of_range\":{},\"outputs\":{{",
                 number(outcome.seconds),
                 outcome.instance_run,
-                numbers(&outcome.initial)
+                numbers(&outcome.initial),
+                shares(outcome)
             );
             let outputs: Vec<String> = outputs
                 .iter()
@@ -172,6 +175,18 @@ pub fn answer(id: &str, outputs: &[String], result: &Result<Outcome, String>) ->
         }
     }
     json + "}"
+}
+
+/// `{"any": share, condition: share, …}` or `null`.
+fn shares(outcome: &Outcome) -> String {
+    match &outcome.out_of_range {
+        None => "null".into(),
+        Some(shares) => {
+            let conditions =
+                shares.conditions.iter().map(|(name, share)| format!(",{}:{}", string(name), number(*share)));
+            format!("{{\"any\":{}{}}}", number(shares.any), conditions.collect::<String>())
+        }
+    }
 }
 
 /// A JSON number that reads back as the same f64 (Python's json also reads NaN and ±Infinity).

@@ -13,6 +13,10 @@ use crate::cosim::Fmu;
 use crate::host::Instance;
 use crate::Result;
 use road::Coherence;
+use vehicle_cargo::model::range::Condition;
+
+/// VehicleCargo's output saying which conditions of its mode's range fail (a bit set).
+const OUT_OF_RANGE: &str = "out_of_range";
 
 /// The road inputs of an FMU driven by the engine.
 const ROAD: [&str; 4] = ["q1", "q2", "q3", "q4"];
@@ -34,6 +38,32 @@ pub struct Outcome {
     pub seconds: f64,
     /// Which run of its instance this was (1: a new instance; more: after fmi2Reset).
     pub instance_run: usize,
+    /// For an FMU with `out_of_range`: the share of the steps after the warm-up at which its
+    /// mode did not hold, first any condition, then each of [`Condition::ALL`].
+    pub out_of_range: Option<OutOfRange>,
+}
+
+/// The shares of time out of the model's range (0 … 1), from `out_of_range` after every step.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct OutOfRange {
+    pub any: f64,
+    /// `(condition name, share)` in the order of [`Condition::ALL`].
+    pub conditions: Vec<(&'static str, f64)>,
+}
+
+impl OutOfRange {
+    /// The shares of the codes `out_of_range` read.
+    pub fn of(codes: &[f64]) -> OutOfRange {
+        let share = |n: usize| if codes.is_empty() { f64::NAN } else { n as f64 / codes.len() as f64 };
+        let has = |code: f64, bit: u32| (code as u32) & bit != 0;
+        OutOfRange {
+            any: share(codes.iter().filter(|&&code| code != 0.0).count()),
+            conditions: Condition::ALL
+                .iter()
+                .map(|c| (c.name(), share(codes.iter().filter(|&&code| has(code, c.bit())).count())))
+                .collect(),
+        }
+    }
 }
 
 /// An FMU loaded once and the instance its runs share.
@@ -95,7 +125,10 @@ impl<'fmu> Engine<'fmu> {
         let outputs: Vec<&str> = case.outputs.iter().map(String::as_str).collect();
         let started = Instant::now();
         let inputs: &[&str] = if case.inputs == Inputs::None { &[] } else { &ROAD };
-        let (road_vrs, output_vrs) = (fmu.vrs(inputs)?, fmu.vrs(&outputs)?);
+        let (road_vrs, mut output_vrs) = (fmu.vrs(inputs)?, fmu.vrs(&outputs)?);
+        // Read with the outputs, last, after every step.
+        let monitored = fmu.vrs(&[OUT_OF_RANGE]).ok();
+        output_vrs.extend(monitored.iter().flatten());
         self.fresh()?;
         let (instance, roads) = (self.instance.as_mut().expect("made fresh"), &mut self.roads);
         for (name, value) in &case.starts {
@@ -124,14 +157,16 @@ impl<'fmu> Engine<'fmu> {
         instance.check(status, "fmi2SetReal(q1..q4)")?;
         let status = instance.exit_initialization_mode();
         instance.check(status, "fmi2ExitInitializationMode")?;
-        let mut initial = vec![0.0; outputs.len()];
+        let mut initial = vec![0.0; output_vrs.len()];
         let status = instance.get_real(&output_vrs, &mut initial);
         instance.check(status, "fmi2GetReal(outputs)")?;
+        initial.truncate(outputs.len());
 
         let keep_inputs = case.keep_series || case.write_inputs.is_some();
         let mut held = Vec::with_capacity(if keep_inputs { case.steps + 1 } else { 0 });
         let mut columns = vec![Vec::with_capacity(case.steps); outputs.len()];
-        let mut y = vec![0.0; outputs.len()];
+        let mut y = vec![0.0; output_vrs.len()];
+        let mut codes = Vec::with_capacity(if monitored.is_some() { case.steps } else { 0 });
         for k in 0..case.steps {
             let t = k as f64 * case.step;
             if k > 0 {
@@ -147,6 +182,9 @@ impl<'fmu> Engine<'fmu> {
             let status = instance.get_real(&output_vrs, &mut y);
             instance.check(status, format_args!("fmi2GetReal(outputs) at t = {}", t + case.step))?;
             columns.iter_mut().zip(&y).for_each(|(column, &value)| column.push(value));
+            if monitored.is_some() {
+                codes.push(y[outputs.len()]);
+            }
         }
         let status = instance.terminate();
         instance.check(status, "fmi2Terminate")?;
@@ -161,12 +199,13 @@ impl<'fmu> Engine<'fmu> {
         }
         let after: Vec<&[f64]> = columns.iter().map(|column| &column[case.skip.min(column.len())..]).collect();
         let metrics = case.analysis.reduce(&after, case.step);
+        let out_of_range = monitored.map(|_| OutOfRange::of(&codes[case.skip.min(codes.len())..]));
         if !case.keep_series {
             columns.clear();
             held.clear();
         }
         let seconds = started.elapsed().as_secs_f64();
-        Ok(Outcome { copied, initial, metrics, columns, inputs: held, seconds, instance_run: self.runs })
+        Ok(Outcome { copied, initial, metrics, columns, inputs: held, seconds, instance_run: self.runs, out_of_range })
     }
 }
 

@@ -115,7 +115,7 @@ impl<'lib> Instance<'lib> {
         if component.is_null() {
             return Err(Rejected { log: log.lock().unwrap_or_else(PoisonError::into_inner).clone() });
         }
-        Ok(Instance { library, component, log, _callbacks: callbacks })
+        Ok(Instance { library, component, log, printed: Default::default(), _callbacks: callbacks })
     }
 
     /// Everything the FMU logged for this instance so far.
@@ -123,7 +123,7 @@ impl<'lib> Instance<'lib> {
         self.log.lock().unwrap_or_else(PoisonError::into_inner).clone()
     }
 
-    /// `Ok` for fmi2OK, and for fmi2Warning after printing the FMU's warnings to stderr (the
+    /// `Ok` for fmi2OK, and for fmi2Warning after printing the FMU's new warnings to stderr (the
     /// call did its work, as the standard says; the user should still read why); else an
     /// error naming `call` with what the FMU logged. `call` is only formatted when not fmi2OK,
     /// so that checking costs a stepping loop nothing.
@@ -132,9 +132,11 @@ impl<'lib> Instance<'lib> {
             return Ok(());
         }
         if status == Status::Warning {
-            for record in self.log().into_iter().filter(|record| record.status == Status::Warning) {
+            let log = self.log();
+            for record in log[self.printed.get().min(log.len())..].iter().filter(|r| r.status == Status::Warning) {
                 eprintln!("warning from {}: {}", record.instance_name, record.message);
             }
+            self.printed.set(log.len());
             return Ok(());
         }
         let log: Vec<String> = self.log().into_iter().map(|record| record.message).collect();

@@ -64,6 +64,7 @@ pub fn run(args: &[String]) -> Result<()> {
         traces.push(trace);
     }
     print!("{}{}{}", report::case(&options), report::rms_table(&traces), report::comfort(&traces));
+    print!("{}", report::out_of_range(&traces));
     match &options.psd {
         Some(psd) => psd::run(&options, psd, &traces),
         None => Ok(()),
@@ -92,6 +93,7 @@ fn simulate(engine: &mut Engine, suspension: Suspension, options: &Options) -> R
         trace.push(k as f64 * options.step, q, &recorded);
     }
     trace.fmu_seconds = outcome.seconds;
+    trace.out_of_range = outcome.out_of_range;
     Ok(trace)
 }
 

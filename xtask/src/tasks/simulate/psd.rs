@@ -17,6 +17,11 @@ use signal::{profile, welch, Profile, Spectrum};
 /// Where a packaging engineer mounts the accelerometer: the floor under the cargo's centre.
 const FLOOR_UNDER_CARGO: &str = "floor_cargo_acc_z";
 
+/// The top of the band the model is meant for (docs/validity.md), Hz: above it the outputs are
+/// the rigid modes' tails, and the frame's modes and the tyres' enveloping, which the model does
+/// not have, decide the real truck's response.
+const MODEL_RANGE_HZ: f64 = 20.0;
+
 /// One recorded acceleration's spectrum in its display unit (g for m/s²).
 struct Density {
     name: &'static str,
@@ -95,8 +100,12 @@ fn grms_table(psd: &Psd, runs: &[(Suspension, Vec<Density>)]) -> String {
         "output",
         "unit"
     );
+    let beyond = hi > MODEL_RANGE_HZ;
     for (suspension, _) in runs {
         text += &format!(" {:>11} {:>8}", format!("RMS {}", suspension.name()), "peak Hz");
+        if beyond {
+            text += &format!(" {:>13}", format!("{lo}-{MODEL_RANGE_HZ} Hz"));
+        }
     }
     text += "\n";
     for (i, density) in runs[0].1.iter().enumerate() {
@@ -105,15 +114,25 @@ fn grms_table(psd: &Psd, runs: &[(Suspension, Vec<Density>)]) -> String {
             let spectrum = &densities[i].spectrum;
             let peak = spectrum.peak_hz().unwrap_or(f64::NAN);
             text += &format!(" {:>11.6} {peak:>8.2}", spectrum.band_rms(lo, hi));
+            if beyond {
+                text += &format!(" {:>13.6}", spectrum.band_rms(lo, MODEL_RANGE_HZ.max(lo)));
+            }
         }
         text += "\n";
+    }
+    if beyond {
+        text += &format!(
+            "(the band reaches above {MODEL_RANGE_HZ} Hz, beyond the model's range (docs/validity.md): the rigid floor and \
+             point tyres carry almost nothing there, so its RMS is the in-range column's plus the modes' tails)\n"
+        );
     }
     text
 }
 
 /// The floor under the cargo against the profile, per octave band: Grms of each and their
 /// ratio, with where the simulated road is harsher ("above") or gentler ("below") than the
-/// test. Bands from the Nyquist frequency up were not simulated and say so.
+/// test. Bands from the Nyquist frequency up were not simulated, and bands above the model's
+/// range are not compared: both say so; the totals follow over all bands and over the model's.
 fn comparison(psd: &Psd, runs: &[(Suspension, Vec<Density>)], nyquist: f64) -> String {
     let profile = &psd.profile;
     let floors: Vec<(Suspension, &Spectrum)> = runs
@@ -148,25 +167,41 @@ fn comparison(psd: &Psd, runs: &[(Suspension, Vec<Density>)], nyquist: f64) -> S
         }
         text += "\n";
     }
-    text += &format!("{:<14} {:>12.4}", format!("all {lo}-{hi}"), profile.grms());
-    for (_, spectrum) in &floors {
-        let simulated = spectrum.band_rms(lo, hi);
-        let overall =
-            profile::BandComparison { lo_hz: lo, hi_hz: hi, simulated_grms: simulated, profile_grms: profile.grms() };
-        text += &format!(" {simulated:>10.4} {:>14}", verdict(&overall, nyquist));
+    let top = MODEL_RANGE_HZ.clamp(lo, hi);
+    for (name, hi) in [(format!("all {lo}-{hi}"), hi), (format!("model {lo}-{top}"), top)] {
+        if hi <= lo {
+            continue;
+        }
+        let profile_grms = profile.band_grms(lo, hi);
+        text += &format!("{name:<14} {profile_grms:>12.4}");
+        for (_, spectrum) in &floors {
+            let simulated = spectrum.band_rms(lo, hi);
+            let overall = profile::BandComparison { lo_hz: lo, hi_hz: hi, simulated_grms: simulated, profile_grms };
+            text += &format!(" {simulated:>10.4} {:>14}", verdict(&overall, nyquist));
+        }
+        text += "\n";
     }
-    text + "\n(ratio: simulated / profile Grms; * the band reaches above the Nyquist frequency)\n"
+    text + &format!(
+        "(ratio: simulated / profile Grms; * the band reaches above the Nyquist frequency; + it reaches above \
+         {MODEL_RANGE_HZ} Hz, the top of the model's range (docs/validity.md); \"beyond the model\": it lies wholly \
+         above, where the rigid floor and point tyres carry almost nothing, so no ratio is given)\n"
+    )
 }
 
-/// "0.52 below", "3.1 above", or why there is no ratio.
+/// "0.52 below", "3.1 above", or why there is no ratio (not simulated, or beyond the model's
+/// range).
 fn verdict(band: &profile::BandComparison, nyquist: f64) -> String {
     if band.lo_hz >= nyquist {
         return "not simulated".to_owned();
     }
+    if band.lo_hz >= MODEL_RANGE_HZ {
+        return "beyond the model".to_owned();
+    }
     let ratio = band.simulated_grms / band.profile_grms;
     let side = if ratio > 1.0 { "above" } else { "below" };
     let partly = if band.hi_hz > nyquist { "*" } else { "" };
-    format!("{ratio:.3} {side}{partly}")
+    let beyond = if band.hi_hz > MODEL_RANGE_HZ { "+" } else { "" };
+    format!("{ratio:.3} {side}{partly}{beyond}")
 }
 
 /// psd.png beside the spectra, with the profile's breakpoints (written as profile.csv, a table
@@ -211,7 +246,9 @@ mod tests {
             |lo_hz, hi_hz, simulated_grms| profile::BandComparison { lo_hz, hi_hz, simulated_grms, profile_grms: 0.2 };
         assert_eq!(verdict(&band(4.0, 8.0, 0.5), 200.0), "2.500 above");
         assert_eq!(verdict(&band(4.0, 8.0, 0.05), 200.0), "0.250 below");
-        assert_eq!(verdict(&band(160.0, 320.0, 0.05), 200.0), "0.250 below*");
+        assert_eq!(verdict(&band(8.0, 16.0, 0.05), 10.0), "0.250 below*");
+        assert_eq!(verdict(&band(16.0, 32.0, 0.05), 200.0), "0.250 below+");
+        assert_eq!(verdict(&band(32.0, 64.0, 0.05), 200.0), "beyond the model");
         assert_eq!(verdict(&band(320.0, 500.0, 0.0), 200.0), "not simulated");
     }
 

@@ -57,6 +57,43 @@ pub fn rms_table(traces: &[Trace]) -> String {
     text
 }
 
+/// The share of the run's steps at which the FMU's mode did not hold (its `out_of_range`),
+/// per suspension and condition (docs/validity.md, "What the FMU checks").
+pub fn out_of_range(traces: &[Trace]) -> String {
+    let mut text = String::new();
+    for trace in traces {
+        let Some(shares) = &trace.out_of_range else { continue };
+        let failing: Vec<String> = shares
+            .conditions
+            .iter()
+            .filter(|(_, share)| *share > 0.0)
+            .map(|(name, share)| format!("{name} {:.2} %", 100.0 * share))
+            .collect();
+        text += &match failing.is_empty() {
+            true => format!(
+                "  {:<5} within the model's range at every step
+",
+                trace.suspension.name()
+            ),
+            false => format!(
+                "  {:<5} out of the model's range {:.2} % of the time: {}
+",
+                trace.suspension.name(),
+                100.0 * shares.any,
+                failing.join(", ")
+            ),
+        };
+    }
+    match text.is_empty() {
+        true => text,
+        false => format!(
+            "
+Validity (out_of_range after every step; docs/validity.md)
+{text}"
+        ),
+    }
+}
+
 /// ISO 2631-1's figures of the Wk-weighted seat acceleration with Annex C's comfort reaction,
 /// per suspension; nothing when it was not recorded.
 pub fn comfort(traces: &[Trace]) -> String {

@@ -6,6 +6,7 @@ use std::io::{BufWriter, Write};
 use std::path::Path;
 
 use super::options::RMS_FROM;
+use crate::engine::OutOfRange;
 use crate::model::{Suspension, INPUTS};
 use crate::{units, Result};
 
@@ -19,13 +20,15 @@ pub struct Trace {
     pub columns: Vec<Vec<f64>>,
     /// Wall time spent in the FMU's calls, s.
     pub fmu_seconds: f64,
+    /// The shares of time out of the model's range (an FMU with `out_of_range`).
+    pub out_of_range: Option<OutOfRange>,
 }
 
 impl Trace {
     pub fn new(suspension: Suspension, step: f64, recorded: &[&'static str]) -> Trace {
         let names: Vec<_> = ["time"].iter().chain(&INPUTS).chain(recorded).copied().collect();
         let columns = vec![Vec::new(); names.len()];
-        Trace { suspension, step, names, columns, fmu_seconds: 0.0 }
+        Trace { suspension, step, names, columns, fmu_seconds: 0.0, out_of_range: None }
     }
 
     /// Appends a communication point: time, q, then the recorded values.

@@ -1,0 +1,110 @@
+//! The model says when it leaves its range, through the real cdylib: the README's packaging
+//! case (class C at 25 m/s, the default linear model) warns once per condition, with the
+//! condition, the element and the time, and sets `out_of_range`; a smooth road (class A at
+//! 10 m/s) does neither. The engine's shares of time agree with the output.
+
+mod common;
+
+use road::{Coherence, Profile, Road};
+use vehicle_cargo::model::range::Condition;
+use vehicle_cargo::package::GUID;
+use xtask::engine::{Case, Engine, Inputs, RoadCase};
+use xtask::host::{Instance, Library, Status};
+use xtask::model::{vr, INPUTS};
+
+const H: f64 = 0.0025;
+const SECONDS: f64 = 60.0;
+
+struct Run {
+    /// out_of_range after every step.
+    codes: Vec<f64>,
+    /// The steps that returned fmi2Warning, and the warnings logged.
+    warned_steps: usize,
+    warnings: Vec<String>,
+}
+
+/// The default truck (linear, air springs) over `SECONDS` of the road crate's road of seed 1,
+/// independent tracks, as `cargo xtask simulate --road-class CLASS --speed SPEED` drives it.
+fn run(class: &str, speed: f64) -> Run {
+    let library = Library::load(common::cdylib()).unwrap_or_else(|error| panic!("{error}"));
+    let mut fmu = Instance::instantiate(&library, "range", GUID, false).unwrap_or_else(|rejected| panic!("{rejected}"));
+    let mut road = Road::new(Profile::with(class.parse().unwrap(), 1, Coherence::Correlation(0.0)), Vec::new(), 6.5);
+    assert_eq!(fmu.setup_experiment(None, 0.0, None), Status::Ok);
+    assert_eq!(fmu.enter_initialization_mode(), Status::Ok);
+    assert_eq!(fmu.set_real(&INPUTS.map(vr), &road.wheels(0.0)), Status::Ok);
+    assert_eq!(fmu.exit_initialization_mode(), Status::Ok, "{:#?}", fmu.log());
+    let (mut codes, mut warned_steps) = (Vec::new(), 0);
+    for k in 0..(SECONDS / H).round() as usize {
+        let t = k as f64 * H;
+        assert_eq!(fmu.set_real(&INPUTS.map(vr), &road.wheels(speed * t)), Status::Ok);
+        match fmu.do_step(t, H) {
+            Status::Ok => {}
+            Status::Warning => warned_steps += 1,
+            status => panic!("{status:?} at t = {t}: {:#?}", fmu.log()),
+        }
+        let mut code = [f64::NAN];
+        assert_eq!(fmu.get_real(&[vr("out_of_range")], &mut code), Status::Ok);
+        codes.push(code[0]);
+    }
+    let warnings = fmu.log().into_iter().filter(|r| r.status == Status::Warning).map(|r| r.message).collect();
+    Run { codes, warned_steps, warnings }
+}
+
+#[test]
+fn the_packaging_case_warns_and_sets_out_of_range() {
+    let run = run("C", 25.0);
+    let failing = run.codes.iter().fold(0, |all, &code| all | code as u32);
+    assert_ne!(failing & Condition::CushionLiftOff.bit(), 0, "the upper layer lifts off");
+    assert_ne!(failing & Condition::TyreLiftOff.bit(), 0, "a rear tyre lifts off");
+    assert!(run.codes.iter().all(|&code| code == (code as u32) as f64 && (code as u32) & !failing == 0));
+    // One warning per condition that failed, each on its own first step, naming it.
+    let conditions: Vec<Condition> = Condition::of(failing).collect();
+    assert_eq!(run.warnings.len(), conditions.len(), "{:#?}", run.warnings);
+    assert!(run.warned_steps <= conditions.len());
+    for condition in &conditions {
+        let tag = format!("out_of_range += {}", condition.bit());
+        let of_it: Vec<&String> = run.warnings.iter().filter(|w| w.contains(&tag)).collect();
+        assert_eq!(of_it.len(), 1, "{condition:?}: {:#?}", run.warnings);
+        assert!(of_it[0].starts_with("fmi2DoStep at t = "), "{}", of_it[0]);
+        assert!(of_it[0].contains("the linear model leaves its range"), "{}", of_it[0]);
+    }
+    assert!(run.warnings.iter().any(|w| w.contains("cushion2_margin = -")), "{:#?}", run.warnings);
+    assert!(run.warnings.iter().any(|w| w.contains("wheel_load_r")), "{:#?}", run.warnings);
+    // The warning's time is the first step at which its condition fails.
+    let first = run.codes.iter().position(|&code| code as u32 & Condition::CushionLiftOff.bit() != 0).unwrap();
+    let at = format!("fmi2DoStep at t = {} s: ", ((first + 1) as f64 * H * 1e6).round() / 1e6);
+    assert!(run.warnings.iter().any(|w| w.starts_with(&at) && w.contains("cushion")), "{at} {:#?}", run.warnings);
+}
+
+#[test]
+fn a_smooth_road_stays_in_range_silently() {
+    let run = run("A", 10.0);
+    assert!(run.codes.iter().all(|&code| code == 0.0));
+    assert!(run.warnings.is_empty() && run.warned_steps == 0, "{:#?}", run.warnings);
+}
+
+/// The engine's shares are those of the output it reads after every step.
+#[test]
+fn the_engine_reports_the_share_of_time_per_condition() {
+    let fmu = xtask::cosim::Fmu::load(common::cdylib(), vehicle_cargo::package::MODEL_DESCRIPTION_XML).unwrap();
+    let mut engine = Engine::new(&fmu);
+    let road = RoadCase {
+        class: "C".parse().unwrap(),
+        seed: 1,
+        speed: 25.0,
+        coherence: Coherence::Correlation(0.0),
+        wheelbase: None,
+    };
+    let steps = (SECONDS / H).round() as usize;
+    let mut case = Case::new("c", H, steps, &["out_of_range"], Inputs::Road(road));
+    case.keep_series = true;
+    let outcome = engine.run(&case).unwrap();
+    let shares = outcome.out_of_range.expect("VehicleCargo has out_of_range");
+    let codes = &outcome.columns[0];
+    let share = |bit: u32| codes.iter().filter(|&&c| c as u32 & bit != 0).count() as f64 / codes.len() as f64;
+    assert_eq!(shares.any, share(u32::MAX));
+    for (condition, (name, value)) in Condition::ALL.iter().zip(&shares.conditions) {
+        assert_eq!((*name, *value), (condition.name(), share(condition.bit())));
+    }
+    assert!(shares.conditions[0].1 > 0.05 && shares.conditions[1].1 > 0.01, "{shares:?}");
+}
