@@ -190,7 +190,7 @@ pub fn advance(
         let t = step as f64 * dt;
         let seat_before = ss.seat_acceleration(x);
         let mut weighted = [0.0; WEIGHTING_STATES];
-        weighted.copy_from_slice(&x.as_slice()[w..]);
+        weighted.copy_from_slice(&x.as_slice()[w..w + WEIGHTING_STATES]);
         for (i, &(weight, at)) in stages.iter().enumerate() {
             s.probe.copy_from(x);
             if i > 0 {
@@ -203,7 +203,7 @@ pub fn advance(
             x.axpy(weight * dt / 6.0, k, 1.0);
         }
         weighting.advance(&mut weighted, seat_before, ss.seat_acceleration(x), dt);
-        x.as_mut_slice()[w..].copy_from_slice(&weighted);
+        x.as_mut_slice()[w..w + WEIGHTING_STATES].copy_from_slice(&weighted);
     }
 }
 
@@ -233,6 +233,30 @@ mod tests {
         let mut broken = DMatrix::from_element(2, 2, 1.0);
         broken[(0, 1)] = f64::INFINITY;
         assert!(balance(&mut broken).is_none());
+    }
+
+    /// K11: leaf springs, Cc = 1e8 − 100, cargo_height = 0.1424 m (the parameters fuzzer's
+    /// slow-eigenvalues input) took 12 s in an unbounded Schur iteration. Counted in work, not
+    /// time: this A needs more than 1000 iterations per row even balanced, and
+    /// [`stable_step_limit`] gives up at its bound of 30 (None: rk4_step is refused as
+    /// uncheckable) instead of iterating to the end.
+    #[test]
+    fn a_stiff_set_gives_up_on_its_eigenvalues_at_the_iteration_bound() {
+        let height = ((0.01f64).ln() + (28013.0 / 65535.0) * ((5.0f64).ln() - (0.01f64).ln())).exp();
+        let p = Params {
+            cc: 1e8 - 100.0,
+            cargo_height: height,
+            rear_suspension: crate::model::Suspension::Leaf,
+            integrator: Integrator::Rk4,
+            ..Params::default()
+        };
+        let ss = StateSpace::new(&p, OPEN);
+        let truck = ss.weighting();
+        let mut a = ss.a.view((0, 0), (truck, truck)).into_owned();
+        balance(&mut a).unwrap();
+        assert!(nalgebra::linalg::Schur::try_new(a, f64::EPSILON, 1000 * truck).is_none());
+        assert_eq!(stable_step_limit(&ss), None);
+        assert!(check_stability(&ss, p.rk4_step).unwrap_err().reason.contains("cannot be checked"));
     }
 
     #[test]

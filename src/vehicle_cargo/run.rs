@@ -3,17 +3,22 @@
 //! start from, so that initial values are read the same way.
 
 use super::parameters::{describe, real_parameter, real_value};
-use super::states::{Point, SLOTS};
+use super::states::{Point, Slot, SLOTS};
 use super::variables::{vr, STATES, VARIABLES};
 use super::Configuration;
 use super::{calculated, enumeration, input_index, linear_response, road_velocity_index, set_slope, valve_index};
-use super::{ACCELERATIONS, BODY_CORNER_VELOCITIES, COMPRESSIONS, COMPRESSION_RATES, DOF_LOCALS, MARGINS};
+use super::{ACCELERATIONS, BODY_CORNER_VELOCITIES, COMPRESSIONS, COMPRESSION_RATES, DOF_LOCALS, INPUTS, MARGINS};
 use super::{PRESSURES, SPRING_FORCES, STATIC_WHEEL_LOADS, WHEEL_LOADS};
 use crate::fmi::{Causality, ModelResult, Reader, Running, Values, Writer};
 use crate::model::nonlinear::EVENTS;
 use crate::model::range::Monitor;
 use crate::model::state_space::is_zero;
-use crate::model::{dof, sensors, Inputs, Simulation, Valves};
+use crate::model::{dof, sensors, Inputs, Simulation, StartError, Valves};
+
+/// The nonlinear mode's chamber temperatures (T1, T2 per rear side: also continuous states)
+/// and the end stops' forces (q1–q4 order).
+pub(super) const TEMPERATURES: [u32; 4] = [vr::T1_RL, vr::T2_RL, vr::T1_RR, vr::T2_RR];
+const STOP_FORCES: [u32; 4] = [vr::STOP_FORCE_FL, vr::STOP_FORCE_FR, vr::STOP_FORCE_RL, vr::STOP_FORCE_RR];
 
 /// Which values are computed together, when one of them is first read at a point: the
 /// accelerations (what a step is usually read for), the other outputs, the locals.
@@ -72,7 +77,15 @@ pub struct Run {
 impl Run {
     /// At static equilibrium for the configuration's parameters and inputs.
     pub fn at_equilibrium(c: &Configuration) -> ModelResult<Run> {
-        let mut sim = Simulation::at_equilibrium(c.params.clone(), &c.inputs).map_err(describe)?;
+        let sim = Simulation::at_equilibrium(c.params.clone(), &c.inputs).map_err(|e| match e {
+            StartError::Parameter(e) => describe(e),
+            StartError::Inputs(reason) => reason,
+        })?;
+        Self::on(sim, c)
+    }
+
+    /// `sim` run with the configuration's inputs and orifice openings.
+    fn on(mut sim: Simulation, c: &Configuration) -> ModelResult<Run> {
         sim.set_valves(c.valves).map_err(describe)?;
         let monitor = Monitor::new(&sim);
         Ok(Run {
@@ -160,6 +173,7 @@ impl Run {
             (BODY_CORNER_VELOCITIES, sim.body_corner_velocities()),
             (SPRING_FORCES, sim.spring_forces()),
             (WHEEL_LOADS, sim.wheel_loads(&self.inputs, &(self.road_velocities + self.slopes))),
+            (STOP_FORCES, sim.stop_forces()),
         ];
         for (vrs, quantity) in corners {
             for (vr, value) in vrs.into_iter().zip(quantity.iter()) {
@@ -169,6 +183,10 @@ impl Run {
         for ((v1, v2), (p1, p2)) in PRESSURES.into_iter().zip(sim.pressures()) {
             values[v1 as usize] = p1;
             values[v2 as usize] = p2;
+        }
+        let [(t1_rl, t2_rl), (t1_rr, t2_rr)] = sim.temperatures();
+        for (vr, t) in TEMPERATURES.into_iter().zip([t1_rl, t2_rl, t1_rr, t2_rr]) {
+            values[vr as usize] = t;
         }
         for (vr, margin) in MARGINS.into_iter().zip(sim.cushion_margins()) {
             values[vr as usize] = margin;
@@ -272,6 +290,11 @@ impl Run {
             })
             .or_else(|| corner(SPRING_FORCES, self.sim.spring_force_rates(&self.inputs, &rate)))
             .or_else(|| corner(WHEEL_LOADS, self.sim.wheel_load_rates(&self.inputs, &rate, &self.slopes)))
+            .or_else(|| corner(STOP_FORCES, self.sim.stop_force_rates(&self.inputs, &rate)))
+            .or_else(|| {
+                let t = TEMPERATURES.iter().position(|&v| v == vr);
+                t.map(|t| Slot::Temperature(t).rate(&self.sim, &xdot))
+            })
             .or_else(|| {
                 let pressures = ss.pressure_deviations(&xdot);
                 let flat = [pressures[0].0, pressures[0].1, pressures[1].0, pressures[1].1];
@@ -371,11 +394,13 @@ impl Values for Run {
         out.f64(self.sim.next_step_size());
     }
 
+    /// What `serialize` wrote, restored as it was: the state is read, not solved for.
     fn deserialize(input: &mut Reader) -> ModelResult<Self> {
         let configuration = Configuration::read(input)?;
-        let mut run = Run::at_equilibrium(&configuration)?;
         let x = input.f64s()?;
-        run.sim.set_state(&x).map_err(|e| format!("the serialized state: {e}"))?;
+        let sim = Simulation::resume(configuration.params.clone(), &x, describe)
+            .map_err(|e| format!("the serialized state: {e}"))?;
+        let mut run = Run::on(sim, &configuration)?;
         run.sim.set_next_step_size(input.f64()?).map_err(|e| format!("the serialized state: {e}"))?;
         Ok(run)
     }
@@ -383,7 +408,20 @@ impl Values for Run {
 
 impl Running for Run {
     /// The road velocities, held over the step, act as their elevation equivalents (exact).
+    /// An input extrapolated by its derivative is linear over the step, so it stays in its
+    /// declared range when its end does; a step that would take it out is refused unchanged.
     fn do_step(&mut self, h: f64) -> ModelResult<()> {
+        for (i, &vr) in INPUTS.iter().enumerate() {
+            let (v, end) = (&VARIABLES[vr as usize], self.inputs[i] + self.slopes[i] * h);
+            if v.range_violation(end).is_some() {
+                return Err(format!(
+                    "{} would reach {end:?} m at the end of the step of {h:?} s (its derivative is {:?} m/s), outside {}",
+                    v.name,
+                    self.slopes[i],
+                    v.expected()
+                ));
+            }
+        }
         self.sync_valves()?;
         let q = match is_zero(&self.road_velocities) {
             true => self.inputs,
