@@ -1,10 +1,11 @@
 //! Saying when the model no longer holds (docs/validity.md, "What the FMU checks"). The linear
-//! model's equations need every cushion corner compressed, every tyre loaded, small angles and
-//! pressures near P10; the nonlinear mode's need only the small angles (its gas laws, tyres and
-//! cushions hold the rest). The check reads values the state already has (a few comparisons per
+//! model's equations need every cushion corner compressed, every tyre loaded, every corner in
+//! its free travel, small angles and pressures near P10; the nonlinear mode's need only the
+//! small angles (its gas laws, tyres, cushions and end stops hold the rest). The check reads values the state already has (a few comparisons per
 //! step); only a condition met for the first time is described, once per run.
 
 use super::dof;
+use super::nonlinear::stops::EndStop;
 use super::params::{ModelType, Suspension};
 use super::sensors::cushion_margins;
 use super::simulation::Simulation;
@@ -22,11 +23,19 @@ pub enum Condition {
     LargeAngle = 4,
     /// A chamber's pressure is [`PRESSURE_BAND`]·P10 or more from P10.
     PressureFar = 8,
+    /// A corner's compression passes its bump or rebound clearance: a real axle is on its
+    /// stop there, which the linear model does not have.
+    EndStop = 16,
 }
 
 impl Condition {
-    pub const ALL: [Condition; 4] =
-        [Condition::CushionLiftOff, Condition::TyreLiftOff, Condition::LargeAngle, Condition::PressureFar];
+    pub const ALL: [Condition; 5] = [
+        Condition::CushionLiftOff,
+        Condition::TyreLiftOff,
+        Condition::LargeAngle,
+        Condition::PressureFar,
+        Condition::EndStop,
+    ];
 
     pub fn bit(self) -> u32 {
         self as u32
@@ -39,6 +48,7 @@ impl Condition {
             Condition::TyreLiftOff => "tyre_lift_off",
             Condition::LargeAngle => "large_angle",
             Condition::PressureFar => "pressure_far_from_P10",
+            Condition::EndStop => "end_stop",
         }
     }
 
@@ -63,6 +73,7 @@ const ANGLES: [(usize, &str); 6] = [
     (dof::CARGO2_ROLL, "cargo2_roll"),
 ];
 const CORNERS: [&str; 4] = ["fl", "fr", "rl", "rr"];
+const COMPRESSIONS: [&str; 4] = ["h_fl", "h_fr", "h_rl", "h_rr"];
 const CUSHIONS: [&str; 2] = ["cushion1_margin", "cushion2_margin"];
 
 /// The checks of one run: the limits it needs (computed once) and what it has reported.
@@ -80,14 +91,19 @@ struct Linear {
     static_loads: Inputs,
     /// P10 the chambers run at, and whether there are any (air springs).
     p10: Option<f64>,
+    /// The free travel of each corner (q1–q4 order) the parameters give the real truck.
+    stops: [EndStop; 4],
 }
 
 impl Monitor {
     pub fn new(sim: &Simulation) -> Self {
         let p = sim.params();
+        let front = EndStop { bump: p.bump_clearance_front, rebound: p.rebound_clearance_front };
+        let rear = EndStop { bump: p.bump_clearance_rear, rebound: p.rebound_clearance_rear };
         let linear = (p.model_type == ModelType::Linear).then(|| Linear {
             static_loads: sim.static_wheel_loads().unwrap_or_else(Inputs::zeros),
             p10: (p.rear_suspension == Suspension::Air).then(|| p.p10_used()),
+            stops: [front, front, rear, rear],
         });
         Monitor { linear, reported: 0 }
     }
@@ -114,6 +130,10 @@ impl Monitor {
                 code |= Condition::PressureFar.bit();
             }
         }
+        let h = sim.compressions();
+        if (0..4).any(|w| linear.stops[w].penetration(h[w]) != 0.0) {
+            code |= Condition::EndStop.bit();
+        }
         code
     }
 
@@ -131,6 +151,7 @@ impl Monitor {
     fn describe(&self, condition: Condition, sim: &Simulation, q: &Inputs, q_rate: &Inputs) -> String {
         let x = sim.state();
         let mode = if self.linear.is_some() { "linear" } else { "nonlinear" };
+        let linear = self.linear.as_ref();
         let what = match condition {
             Condition::LargeAngle => {
                 let &(i, name) = ANGLES.iter().max_by(|a, b| x[a.0].abs().total_cmp(&x[b.0].abs())).expect("six");
@@ -150,7 +171,7 @@ impl Monitor {
                 )
             }
             Condition::TyreLiftOff => {
-                let statics = self.linear.as_ref().map_or(Inputs::zeros(), |l| l.static_loads);
+                let statics = linear.map_or(Inputs::zeros(), |l| l.static_loads);
                 let total = statics + sim.wheel_loads(q, q_rate);
                 let w = (0..4).min_by(|&a, &b| total[a].total_cmp(&total[b])).expect("four");
                 format!(
@@ -160,7 +181,7 @@ impl Monitor {
                 )
             }
             Condition::PressureFar => {
-                let p10 = self.linear.as_ref().and_then(|l| l.p10).unwrap_or(f64::NAN);
+                let p10 = linear.and_then(|l| l.p10).unwrap_or(f64::NAN);
                 let pressures = sim.pressures();
                 let all = [
                     ("p1_rl", pressures[0].0),
@@ -176,6 +197,22 @@ impl Monitor {
                     100.0 * (p - p10) / p10,
                     p10 / 1e3,
                     100.0 * PRESSURE_BAND
+                )
+            }
+            Condition::EndStop => {
+                let stops = linear.map_or([EndStop { bump: f64::INFINITY, rebound: f64::INFINITY }; 4], |l| l.stops);
+                let h = sim.compressions();
+                let depth = |w: usize| stops[w].penetration(h[w]).abs();
+                let w = (0..4).max_by(|&a, &b| depth(a).total_cmp(&depth(b))).expect("four");
+                let (side, clearance) = match h[w] > 0.0 {
+                    true => ("bump", stops[w].bump),
+                    false => ("rebound", stops[w].rebound),
+                };
+                format!(
+                    "a corner reaches its end stop: {} = {:+.1} mm, past its {side} clearance of {:.0} mm (a real axle is on its stop there; the linear model has none)",
+                    COMPRESSIONS[w],
+                    1e3 * h[w],
+                    1e3 * clearance
                 )
             }
         };

@@ -70,12 +70,32 @@ fn large_angles_are_out_of_range_in_both_modes() {
     }
 }
 
-/// The nonlinear mode holds its own lift-offs and pressures: only angles are out of its range.
+/// A rear wheel pushed up (with the road under it, so that the tyre keeps its load) past the
+/// bump clearance of 70 mm, or pulled down past the rebound clearance, is on a stop the linear
+/// model does not have; within the clearances it is not.
+#[test]
+fn a_corner_past_its_clearance_reaches_an_end_stop() {
+    let at = |h: f64| (moved(linear(), &[(dof::WHEEL_RL, h)]), Inputs::new(0.0, 0.0, h, 0.0));
+    for h in [0.069, -0.069] {
+        let (sim, q) = at(h);
+        assert_eq!(code(&sim, &q), 0, "h_rl = {h}");
+    }
+    for (h, side) in [(0.071, "bump clearance of 70 mm"), (-0.071, "rebound clearance of 70 mm")] {
+        let (sim, q) = at(h);
+        assert_eq!(code(&sim, &q), Condition::EndStop.bit(), "h_rl = {h}");
+        let news = Monitor::new(&sim).news(&sim, &q, &Inputs::zeros());
+        let value = format!("h_rl = {:+.1} mm, past its {side}", 1e3 * h);
+        assert!(news.len() == 1 && news[0].contains(&value), "{value}: {news:?}");
+    }
+}
+
+/// The nonlinear mode holds its own lift-offs, pressures and end stops (here the rear-right
+/// corner 20 mm into its bump stop): only angles are out of its range.
 #[test]
 fn the_nonlinear_mode_holds_lift_off_and_pressure() {
     let deflection = nonlinear().static_wheel_loads().unwrap()[0] / Params::default().ktfl;
-    let sim = moved(nonlinear(), &[(dof::CARGO2_Z, 0.01), (pressure_state(0), 0.3 * 0.57)]);
-    assert_eq!(code(&sim, &Inputs::new(-2.0 * deflection, 0.0, 0.0, 0.0)), 0);
+    let sim = moved(nonlinear(), &[(dof::CARGO2_Z, 0.01), (pressure_state(0), 0.3 * 0.57), (dof::WHEEL_RR, 0.09)]);
+    assert_eq!(code(&sim, &Inputs::new(-2.0 * deflection, 0.0, 0.0, 0.09)), 0);
 }
 
 #[test]
