@@ -46,20 +46,17 @@ fn compression(p: &Params, x: &DVector<f64>, k: usize, (xi, eta): (f64, f64)) ->
     }
 }
 
-/// Each cushion's corner of least compression.
+/// Each cushion's corner of least compression. The compression is linear in (ξ, η), so that
+/// corner lies against its slopes (the pitch and roll differences across the cushion), the
+/// first of [`corners`] where a slope is zero; found without comparing four corners, since
+/// every step checks it (model::range).
 fn lowest_corners(p: &Params, x: &DVector<f64>) -> [(f64, f64); 2] {
-    std::array::from_fn(|k| {
-        corners(p)
-            .into_iter()
-            .fold((f64::INFINITY, (0.0, 0.0)), |best, c| {
-                let d = compression(p, x, k, c);
-                if d < best.0 {
-                    (d, c)
-                } else {
-                    best
-                }
-            })
-            .1
+    let (a, b) = (p.cargo_length / 2.0, p.cargo_width / 2.0);
+    let layers = [(dof::BODY_Z, dof::CARGO1_Z), (dof::CARGO1_Z, dof::CARGO2_Z)];
+    layers.map(|(below, above)| {
+        // ∂compression/∂ξ and ∂/∂η of `compression` (pitch follows heave, roll follows pitch).
+        let (d_xi, d_eta) = (x[above + 1] - x[below + 1], x[below + 2] - x[above + 2]);
+        (if d_xi > 0.0 { -a } else { a }, if d_eta > 0.0 { -b } else { b })
     })
 }
 
@@ -87,5 +84,28 @@ mod tests {
         let a = p.cargo_length / 2.0;
         assert!((margins[0] - (statics[0] - a * theta)).abs() < 1e-15, "{margins:?}");
         assert!((margins[1] - (statics[1] - a * theta)).abs() < 1e-15, "{margins:?}");
+    }
+
+    /// The corner found from the slopes is the least compressed of the four, in every sign
+    /// pattern of the pitch and roll differences (where one vanishes, two corners tie up to
+    /// the rounding of their sums).
+    #[test]
+    fn the_lowest_corner_is_the_least_of_the_four() {
+        let p = Params::default();
+        let angles = [-2e-3, 0.0, 1e-3];
+        for (i, j, k, l) in (0..81).map(|n| (n % 3, n / 3 % 3, n / 9 % 3, n / 27)) {
+            let mut x = DVector::zeros(40);
+            (x[dof::BODY_Z], x[dof::CARGO1_Z], x[dof::CARGO2_Z]) = (1e-3, -2e-3, 5e-4);
+            (x[dof::BODY_PITCH], x[dof::CARGO1_PITCH]) = (angles[i], angles[j]);
+            (x[dof::CARGO1_ROLL], x[dof::CARGO2_ROLL]) = (angles[k], angles[l]);
+            x[dof::CARGO2_PITCH] = 0.5 * angles[i];
+            let statics = static_cushion_compressions(&p);
+            let margins = cushion_margins(&p, &x);
+            for (c, margin) in margins.iter().enumerate() {
+                let least = corners(&p).iter().map(|&corner| compression(&p, &x, c, corner)).fold(f64::INFINITY, f64::min);
+                let error = (margin - (statics[c] + least)).abs();
+                assert!(error <= 16.0 * f64::EPSILON * statics[c], "cushion {c}, pattern {i}{j}{k}{l}: {margin} is {error} off");
+            }
+        }
     }
 }
