@@ -29,12 +29,6 @@ pub fn cushion_margin_rates(p: &Params, x: &DVector<f64>, xdot: &DVector<f64>) -
     std::array::from_fn(|k| compression(p, xdot, k, lowest[k]))
 }
 
-/// The footprint's corners (ξ, η) about the cargo's centre of mass.
-fn corners(p: &Params) -> [(f64, f64); 4] {
-    let (a, b) = (p.cargo_length / 2.0, p.cargo_width / 2.0);
-    [(a, b), (a, -b), (-a, b), (-a, -b)]
-}
-
 /// The dynamic compression of cushion `k` (0 lower, 1 upper) at a corner: the surface below
 /// minus the surface above, each at (ξ, η) from its heave, pitch and roll (the floor's origin
 /// is the body's centre, L9 ahead of the cargo's).
@@ -46,10 +40,10 @@ fn compression(p: &Params, x: &DVector<f64>, k: usize, (xi, eta): (f64, f64)) ->
     }
 }
 
-/// Each cushion's corner of least compression. The compression is linear in (ξ, η), so that
-/// corner lies against its slopes (the pitch and roll differences across the cushion), the
-/// first of [`corners`] where a slope is zero; found without comparing four corners, since
-/// every step checks it (model::range).
+/// Each cushion's corner of least compression among (±a, ±b) about the cargo's centre of mass.
+/// The compression is linear in (ξ, η), so that corner lies against its slopes (the pitch and
+/// roll differences across the cushion), at +a or +b where a slope is zero; found without
+/// comparing four corners, since every step checks it (model::range).
 fn lowest_corners(p: &Params, x: &DVector<f64>) -> [(f64, f64); 2] {
     let (a, b) = (p.cargo_length / 2.0, p.cargo_width / 2.0);
     let layers = [(dof::BODY_Z, dof::CARGO1_Z), (dof::CARGO1_Z, dof::CARGO2_Z)];
@@ -63,6 +57,12 @@ fn lowest_corners(p: &Params, x: &DVector<f64>) -> [(f64, f64); 2] {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The footprint's corners (ξ, η) about the cargo's centre of mass.
+    fn corners(p: &Params) -> [(f64, f64); 4] {
+        let (a, b) = (p.cargo_length / 2.0, p.cargo_width / 2.0);
+        [(a, b), (a, -b), (-a, b), (-a, -b)]
+    }
 
     #[test]
     fn at_rest_the_margins_are_the_static_compressions_of_docs_model() {
@@ -102,9 +102,13 @@ mod tests {
             let statics = static_cushion_compressions(&p);
             let margins = cushion_margins(&p, &x);
             for (c, margin) in margins.iter().enumerate() {
-                let least = corners(&p).iter().map(|&corner| compression(&p, &x, c, corner)).fold(f64::INFINITY, f64::min);
+                let least =
+                    corners(&p).iter().map(|&corner| compression(&p, &x, c, corner)).fold(f64::INFINITY, f64::min);
                 let error = (margin - (statics[c] + least)).abs();
-                assert!(error <= 16.0 * f64::EPSILON * statics[c], "cushion {c}, pattern {i}{j}{k}{l}: {margin} is {error} off");
+                assert!(
+                    error <= 16.0 * f64::EPSILON * statics[c],
+                    "cushion {c}, pattern {i}{j}{k}{l}: {margin} is {error} off"
+                );
             }
         }
     }
