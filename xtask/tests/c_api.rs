@@ -43,8 +43,7 @@ fn outputs(fmu: &Instance) -> Outputs {
 fn step_with(fmu: &mut Instance, k: usize, q: [f64; 4]) -> Outputs {
     assert_eq!(fmu.set_real(&INPUTS.map(vr), &q), Status::Ok);
     let status = fmu.do_step(k as f64 * H, H);
-    let said = |fmu: &Instance| fmu.log().last().is_some_and(|r| r.message.contains("leaves its range"));
-    assert!(status == Status::Ok || status == Status::Warning && said(fmu), "step {k}: {status:?} {:#?}", fmu.log());
+    assert!(common::stepped(fmu, status), "step {k}: {status:?} {:#?}", fmu.log());
     outputs(fmu)
 }
 

@@ -63,7 +63,8 @@ fn run_from(fmu: &mut Instance, t0: f64, steps: Range<usize>) -> Vec<Vec<u64>> {
     steps
         .map(|k| {
             assert_eq!(fmu.set_real(&INPUTS.map(vr), &road(k as f64 * H)), Status::Ok);
-            assert_eq!(fmu.do_step(t0 + k as f64 * H, H), Status::Ok, "step {k}: {:#?}", fmu.log());
+            let status = fmu.do_step(t0 + k as f64 * H, H);
+            assert!(common::stepped(fmu, status), "step {k}: {status:?} {:#?}", fmu.log());
             observe(fmu)
         })
         .collect()

@@ -51,7 +51,8 @@ fn nonlinear_run(library: &Library) -> Instance<'_> {
 /// Step k → k + 1 on the road, and the outputs' bits after it.
 fn step(fmu: &mut Instance, k: usize) -> Vec<u64> {
     assert_eq!(fmu.set_real(&INPUTS.map(vr), &road(k + 1)), Status::Ok);
-    assert_eq!(fmu.do_step(k as f64 * H, H), Status::Ok, "step {k}: {:#?}", fmu.log());
+    let status = fmu.do_step(k as f64 * H, H);
+    assert!(common::stepped(fmu, status), "step {k}: {status:?} {:#?}", fmu.log());
     let mut y = [0.0; OUTPUTS.len()];
     assert_eq!(fmu.get_real(&OUTPUTS.map(vr), &mut y), Status::Ok);
     y.map(f64::to_bits).to_vec()

@@ -95,7 +95,8 @@ fn the_truck_alone_is_the_plain_stepping_loop() {
             assert_eq!(alone.column(name)[k], y[i], "{name} at step {k}");
         }
         assert_eq!(car.set_real(&q, &road.wheels(20.0 * t)), Status::Ok);
-        assert_eq!(car.do_step(t, H), Status::Ok);
+        let status = car.do_step(t, H);
+        assert!(common::stepped(&car, status), "step {k}: {status:?} {:#?}", car.log());
     }
 }
 

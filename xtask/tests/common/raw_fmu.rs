@@ -129,6 +129,14 @@ impl RawFmu {
         unsafe { (self.api.do_step)(self.c, t, h, 1) }
     }
 
+    /// Whether fmi2DoStep's `status` says the step was taken: fmi2OK, or fmi2Warning with the
+    /// model's warning that it left its range (docs/validity.md, "What the FMU checks") last in
+    /// the log: a hard test's inputs may be rougher than the linear model holds.
+    pub fn stepped(&self, status: c_int) -> bool {
+        let said = || self.log().last().is_some_and(|r| r.status == WARNING && r.message.contains("leaves its range"));
+        status == OK || status == WARNING && said()
+    }
+
     pub fn call(&self, f: unsafe extern "C" fn(Component) -> c_int) -> c_int {
         // SAFETY: a live component.
         unsafe { f(self.c) }

@@ -459,7 +459,8 @@ fn an_input_ramp_past_its_range_is_refused_naming_the_input() {
             (fmu.api.set_real_input_derivatives)(fmu.c, [vr("q4")].as_ptr(), 1, [1].as_ptr(), [-9.99 / H].as_ptr())
         };
         assert_eq!(s, OK);
-        assert_eq!(fmu.do_step(0.0, H), OK, "q4 ramped from -0.01 m to -10 m: {:#?}", fmu.log());
+        let status = fmu.do_step(0.0, H);
+        assert!(fmu.stepped(status), "q4 ramped from -0.01 m to -10 m: {status} {:#?}", fmu.log());
         assert!(fmu.reals(&observed()).iter().all(|v| v.is_finite()));
     }
 }

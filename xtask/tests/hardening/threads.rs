@@ -18,7 +18,8 @@ fn run_number(api: Api, k: usize) -> Vec<u64> {
         let t = n as f64 * H;
         let q = road(t + 0.1 * k as f64);
         assert_eq!(fmu.set_real(&INPUTS.map(vr), &q), OK);
-        assert_eq!(fmu.do_step(t, H), OK);
+        let status = fmu.do_step(t, H);
+        assert!(fmu.stepped(status), "step {n}: {status} {:#?}", fmu.log());
         if n % 10 == 0 {
             out.extend(fmu.reals(&observed()).iter().map(|v| v.to_bits()));
         }
