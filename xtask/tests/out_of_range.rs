@@ -1,15 +1,21 @@
 //! The model says when it leaves its range, through the real cdylib: the README's packaging
 //! case (class C at 25 m/s, the default linear model) warns once per condition, with the
 //! condition, the element and the time, and sets `out_of_range`; a smooth road (class A at
-//! 10 m/s) does neither. The engine's shares of time agree with the output.
+//! 10 m/s) does neither. FMI 3.0's fmi3DoStep and Model Exchange's completed integrator step
+//! say it the same way. The engine's shares of time agree with the output.
 
+#[path = "common/mod.rs"]
 mod common;
+#[path = "common/raw_fmu3.rs"]
+mod raw_fmu3;
 
 use road::{Coherence, Profile, Road};
 use vehicle_cargo::model::range::Condition;
 use vehicle_cargo::package::GUID;
 use xtask::engine::{Case, Engine, Inputs, RoadCase};
-use xtask::host::{Instance, Library, Status};
+use xtask::host::raw;
+use xtask::host::raw3::Api3;
+use xtask::host::{Callbacks, FmuType, Instance, Instantiation, Library, Status};
 use xtask::model::{vr, INPUTS};
 
 const H: f64 = 0.0025;
@@ -107,4 +113,65 @@ fn the_engine_reports_the_share_of_time_per_condition() {
         assert_eq!((*name, *value), (condition.name(), share(condition.bit())));
     }
     assert!(shares.conditions[0].1 > 0.05 && shares.conditions[1].1 > 0.01, "{shares:?}");
+}
+
+/// A road 0.1 m below the front-left wheel: the linear tyre pulls it down with about 100 kN,
+/// three times its static load.
+const DROP: [f64; 4] = [-0.1, 0.0, 0.0, 0.0];
+
+/// FMI 3.0 Co-Simulation: the step onto the drop returns fmi3Warning (1) with the warning, the
+/// next one fmi3OK without another; `out_of_range` says 2 after both.
+#[test]
+fn fmi3_do_step_warns_once_with_fmi3_warning() {
+    let (_, api) = raw::open_with::<Api3>(common::cdylib()).unwrap_or_else(|e| panic!("{e}"));
+    let name = std::ffi::CString::new("range3").unwrap();
+    let token = std::ffi::CString::new(GUID).unwrap();
+    let fmu = raw_fmu3::RawFmu3::co_simulation(api, &name, &token, false).unwrap_or_else(|log| panic!("{log:?}"));
+    fmu.initialize();
+    assert_eq!(fmu.set(&INPUTS.map(vr), &DROP), raw_fmu3::OK);
+    let range_warnings = || {
+        let log = fmu.log.lock().unwrap();
+        log.iter().filter(|(status, m)| *status == 1 && m.contains("leaves its range")).cloned().collect::<Vec<_>>()
+    };
+    assert_eq!(fmu.step(0.0, H).0, 1, "fmi3Warning expected: {:?}", fmu.log.lock().unwrap());
+    let warnings = range_warnings();
+    assert_eq!(warnings.len(), 1, "{warnings:?}");
+    assert!(warnings[0].1.starts_with("fmi3DoStep at t = 0.0025 s: "), "{warnings:?}");
+    assert!(warnings[0].1.contains("wheel_load_fl + static_wheel_load_fl = -"), "{warnings:?}");
+    assert_eq!(fmu.get(&[vr("out_of_range")]), (raw_fmu3::OK, vec![2.0]));
+    assert_eq!(fmu.step(H, H).0, raw_fmu3::OK, "said once per run");
+    assert_eq!(range_warnings().len(), 1);
+    assert_eq!(fmu.get(&[vr("out_of_range")]), (raw_fmu3::OK, vec![2.0]));
+}
+
+/// FMI 2.0 Model Exchange: the completed integrator step at the point over the drop returns
+/// fmi2Warning, asks for no event, and names fmi2CompletedIntegratorStep and the time.
+#[test]
+fn model_exchange_warns_at_the_completed_integrator_step() {
+    let library = Library::load(common::cdylib()).unwrap_or_else(|error| panic!("{error}"));
+    let arguments = Instantiation {
+        name: Some("range-me"),
+        fmu_type: FmuType::ModelExchange,
+        guid: GUID,
+        callbacks: Callbacks::Complete,
+        logging_on: false,
+    };
+    let mut fmu = Instance::instantiate_with(&library, &arguments).unwrap_or_else(|rejected| panic!("{rejected}"));
+    assert_eq!(fmu.setup_experiment(None, 0.0, None), Status::Ok);
+    assert_eq!(fmu.enter_initialization_mode(), Status::Ok);
+    assert_eq!(fmu.exit_initialization_mode(), Status::Ok, "{:#?}", fmu.log());
+    assert_eq!(fmu.enter_continuous_time_mode(), Status::Ok);
+    assert_eq!(fmu.completed_integrator_step(), (Status::Ok, false, false), "in range at rest");
+    assert_eq!(fmu.set_time(0.001), Status::Ok);
+    assert_eq!(fmu.set_real(&INPUTS.map(vr), &DROP), Status::Ok);
+    assert_eq!(fmu.completed_integrator_step(), (Status::Warning, false, false), "{:#?}", fmu.log());
+    let last = fmu.log().pop().expect("a warning");
+    assert_eq!(last.status, Status::Warning);
+    assert!(
+        last.message.starts_with(
+            "fmi2CompletedIntegratorStep at t = 0.001 s: the linear model leaves its range (out_of_range += 2)"
+        ),
+        "{last:?}"
+    );
+    assert_eq!(fmu.completed_integrator_step(), (Status::Ok, false, false), "said once per run");
 }
