@@ -144,7 +144,8 @@ def test_a_users_profile_is_compared_band_by_band(fmu_path, tmp_path):
         lo, hi = map(float, band[0].split("-"))
         assert float(band[1]) == pytest.approx(np.sqrt(0.01 * (hi - lo)), abs=1e-4)
         ratio, side = float(band[3]), band[4]
-        assert side == ("above" if ratio > 1 else "below")
+        # "+": the band reaches above 20 Hz, the top of the model's range (docs/validity.md).
+        assert side == ("above" if ratio > 1 else "below") + ("+" if hi > 20 else ""), band
         assert ratio == pytest.approx(float(band[2]) / float(band[1]), rel=2e-3, abs=1e-3)
     code, _, stderr = simulate(fmu_path, tmp_path, "--profile", str(tmp_path / "missing.csv"))
     assert code != 0 and "neither a built-in profile (astm-d4169-truck-1" in stderr
