@@ -79,17 +79,19 @@ pub fn check_token<M: Model>(given: Option<&str>, what: &str) -> Result<(), Stri
 pub fn instantiate<I: Shell>(log: Log, interface: Interface) -> Result<*mut c_void, &'static str> {
     let result = catch_unwind(AssertUnwindSafe(|| {
         log.log(Status::Ok, "instantiated");
-        handles::hand_out(I::TAG, I::new(Instance::new(log, interface)), Kind::Component)
+        handles::hand_out(I::TAG, I::new(Instance::new(log, interface)))
     }));
     match result {
         Ok(Some(instance)) => Ok(instance.cast()),
-        Ok(None) => Err("too many live instances and FMU states in this process (65,536)"),
+        Ok(None) => Err(handles::FULL),
         Err(_) => Err("internal error"),
     }
 }
 
+/// Frees the instance behind `c` and the FMU states it made (FreeInstance frees all the memory
+/// the FMU allocated for the instance).
 pub unsafe fn free_instance<I: Shell>(c: *mut c_void) {
-    let _ = catch_unwind(AssertUnwindSafe(|| handles::take_back::<I>(c, I::TAG, Kind::Component)));
+    let _ = catch_unwind(AssertUnwindSafe(|| handles::free_instance::<I, Snapshot<I::Model>>(c, I::TAG)));
 }
 
 /// Runs `f` for C function `function` on the instance behind `c` (if it is a live instance
@@ -123,14 +125,19 @@ unsafe fn saved<'a, I: Shell>(s: *mut c_void) -> Result<&'a mut Snapshot<I::Mode
         .ok_or_else(|| format!("{} is not a live state of this FMU", I::Standard::FMU_STATE.handle))
 }
 
-/// Stores `snapshot` in `*out`: in the state already there (FMI's reuse), else in a new one.
-unsafe fn store_state<I: Shell>(out: *mut *mut c_void, snapshot: Snapshot<I::Model>) -> Result<(), String> {
-    handles::store(out, I::TAG, Kind::FmuState, snapshot, I::Standard::FMU_STATE.handle)
+/// Stores `snapshot` in `*out`: in `c`'s state already there (FMI's reuse), else in a new one
+/// of `c`'s.
+unsafe fn store_state<I: Shell>(
+    c: *mut c_void,
+    out: *mut *mut c_void,
+    snapshot: Snapshot<I::Model>,
+) -> Result<(), String> {
+    handles::store(out, c, I::TAG, snapshot, I::Standard::FMU_STATE.handle)
 }
 
 pub unsafe fn get_fmu_state<I: Shell>(c: *mut c_void, out: *mut *mut c_void) -> Status {
     with::<I>(c, I::Standard::FMU_STATE.get, |i| match i.get_fmu_state() {
-        Ok(snapshot) => match store_state::<I>(out, snapshot) {
+        Ok(snapshot) => match store_state::<I>(c, out, snapshot) {
             Ok(()) => Status::Ok,
             Err(e) => i.fail(&e),
         },
@@ -151,8 +158,8 @@ pub unsafe fn free_fmu_state<I: Shell>(c: *mut c_void, state: *mut *mut c_void) 
         i.fmu_state_call(|| {
             let state = state.as_mut().ok_or_else(|| format!("{} is NULL", names.handle))?;
             if !state.is_null() {
-                if !handles::take_back::<Snapshot<I::Model>>(*state, I::TAG, Kind::FmuState) {
-                    return Err(format!("{} is not a live state of this FMU", names.handle));
+                if !handles::free_state::<Snapshot<I::Model>>(c, *state, I::TAG) {
+                    return Err(format!("{} is not a live state of this instance", names.handle));
                 }
                 *state = ptr::null_mut();
             }
@@ -189,7 +196,7 @@ pub unsafe fn deserialize<I: Shell>(c: *mut c_void, bytes: *const u8, size: usiz
     with::<I>(c, I::Standard::FMU_STATE.deserialize, |i| {
         i.fmu_state_call(|| {
             let bytes = array(bytes, size, "serializedState")?;
-            store_state::<I>(out, Snapshot::deserialize(bytes, I::Standard::STATE_TAG)?)
+            store_state::<I>(c, out, Snapshot::deserialize(bytes, I::Standard::STATE_TAG)?)
         })
     })
 }
