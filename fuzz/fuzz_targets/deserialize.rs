@@ -140,7 +140,8 @@ fn continue_from(blob: &[u8]) {
     if let Some(t) = fmu.time() {
         assert!(t.is_finite(), "restored time {t}");
         for k in 0..4 {
-            if fmu.do_step(t + k as f64 * H, H) != Status::Ok {
+            // fmi2Warning is a step taken out of the model's range: its outputs count too.
+            if !matches!(fmu.do_step(t + k as f64 * H, H), Status::Ok | Status::Warning) {
                 break;
             }
             fmu.assert_observations_finite("stepped from a restored state");
