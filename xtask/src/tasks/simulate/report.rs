@@ -69,16 +69,11 @@ pub fn out_of_range(traces: &[Trace]) -> String {
             .filter(|(_, share)| *share > 0.0)
             .map(|(name, share)| format!("{name} {:.2} %", 100.0 * share))
             .collect();
+        let name = trace.suspension.name();
         text += &match failing.is_empty() {
-            true => format!(
-                "  {:<5} within the model's range at every step
-",
-                trace.suspension.name()
-            ),
+            true => format!("  {name:<5} within the model's range at every step\n"),
             false => format!(
-                "  {:<5} out of the model's range {:.2} % of the time: {}
-",
-                trace.suspension.name(),
+                "  {name:<5} out of the model's range {:.2} % of the time: {}\n",
                 100.0 * shares.any,
                 failing.join(", ")
             ),
@@ -86,11 +81,7 @@ pub fn out_of_range(traces: &[Trace]) -> String {
     }
     match text.is_empty() {
         true => text,
-        false => format!(
-            "
-Validity (out_of_range after every step; docs/validity.md)
-{text}"
-        ),
+        false => format!("\nValidity (out_of_range after every step; docs/validity.md)\n{text}"),
     }
 }
 
@@ -176,5 +167,25 @@ mod tests {
         without.names.pop();
         without.columns.pop();
         assert_eq!(comfort(&[without]), "");
+    }
+
+    /// Only the failing conditions are listed, with their shares; a run without the output
+    /// (another FMU) says nothing.
+    #[test]
+    fn out_of_range_lists_the_failing_conditions() {
+        let mut air = trace(Suspension::Air, |_, _| 0.0);
+        let conditions = vec![("cushion_lift_off", 0.16), ("tyre_lift_off", 0.095), ("large_angle", 0.0)];
+        air.out_of_range = Some(crate::engine::OutOfRange { any: 0.248, conditions });
+        let mut leaf = trace(Suspension::Leaf, |_, _| 0.0);
+        leaf.out_of_range = Some(crate::engine::OutOfRange { any: 0.0, conditions: vec![("large_angle", 0.0)] });
+        let text = out_of_range(&[air, leaf]);
+        assert!(
+            text.contains(
+                "air   out of the model's range 24.80 % of the time: cushion_lift_off 16.00 %, tyre_lift_off 9.50 %\n"
+            ),
+            "{text}"
+        );
+        assert!(text.contains("leaf  within the model's range at every step\n"), "{text}");
+        assert_eq!(out_of_range(&[trace(Suspension::Air, |_, _| 0.0)]), "");
     }
 }
