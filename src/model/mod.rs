@@ -9,6 +9,7 @@ pub mod exact;
 pub mod nonlinear;
 pub mod params;
 pub mod range;
+pub mod refusal;
 pub mod rk4;
 pub mod sensors;
 pub mod simulation;
@@ -16,5 +17,6 @@ pub mod state_space;
 pub mod weighting;
 
 pub use params::{Integrator, ModelType, ParamError, Params, Suspension};
+pub use refusal::Refusal;
 pub use simulation::{Simulation, StartError};
 pub use state_space::{Inputs, Valves, OPEN};

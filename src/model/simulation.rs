@@ -7,6 +7,7 @@ use super::elements::{self, Vector14};
 use super::exact::ExactStep;
 use super::nonlinear::{Nonlinear, EVENTS};
 use super::params::{Integrator, ModelType, ParamError, Params};
+use super::refusal::Refusal;
 use super::rk4::{self, Stages};
 use super::sensors;
 use super::state_space::{Inputs, StateSpace, Valves, WeightingStep, OPEN, SPRUNG};
@@ -14,7 +15,6 @@ use nalgebra::DVector;
 use std::sync::Arc;
 
 mod start;
-use start::no_equilibrium;
 pub use start::StartError;
 
 /// How many discretizations are kept: masters alternate step sizes near input events and the
@@ -74,40 +74,6 @@ pub struct Simulation {
 }
 
 impl Simulation {
-    /// Starts at static equilibrium for the road elevations q, with both orifices open.
-    pub fn at_equilibrium(params: Params, q: &Inputs) -> Result<Self, StartError> {
-        let ss = Self::model(&params, OPEN)?;
-        let nonlinear = Self::nonlinear(&params)?;
-        let linear = ss.equilibrium(q).ok_or_else(|| ParamError {
-            name: "nu",
-            value: params.nu,
-            reason: format!(
-                "with alpha = {} leaves the suspension without static stiffness: no equilibrium",
-                params.alpha
-            ),
-        })?;
-        let x = match &nonlinear {
-            Some(model) => model
-                .equilibrium(q, &linear.fixed_rows::<N>(0).into_owned())
-                .map_err(|reason| no_equilibrium(&params, &ss, model, q, reason))?,
-            None => linear,
-        };
-        Ok(Self::with(params, ss, nonlinear, x))
-    }
-
-    /// Resumes at state `x` (as [`Simulation::state`] gave it, checked as
-    /// [`Simulation::set_state`] checks a host's), with both orifices open: what a saved state
-    /// restores, without solving for an equilibrium it would throw away. `describe` words a
-    /// refused parameter.
-    pub fn resume(params: Params, x: &[f64], describe: impl Fn(ParamError) -> String) -> Result<Self, String> {
-        let ss = Self::model(&params, OPEN).map_err(&describe)?;
-        let nonlinear = Self::nonlinear(&params).map_err(&describe)?;
-        let n = nonlinear.as_ref().map_or(ss.states(), |model| model.states());
-        let mut sim = Self::with(params, ss, nonlinear, DVector::zeros(n));
-        sim.set_state(x)?;
-        Ok(sim)
-    }
-
     /// A simulation at state `x` of `ss` (and of the nonlinear mode's `nonlinear`).
     fn with(params: Params, ss: Arc<StateSpace>, nonlinear: Option<Arc<Nonlinear>>, x: DVector<f64>) -> Self {
         let n = x.len();
@@ -187,16 +153,15 @@ impl Simulation {
     }
 
     /// Replaces the state (a restored FMU state, a probe of the linear map, a host's solver's);
-    /// one outside ±MAX_STATE, or outside the gas laws' validity in the nonlinear mode, is no
-    /// state this model reaches, so it is refused as `step` refuses it.
-    pub fn set_state(&mut self, x: &[f64]) -> Result<(), String> {
+    /// one outside ±MAX_STATE, or outside the gas laws' validity in the nonlinear mode, is
+    /// outside the model's domain, so it is refused as `step` refuses it.
+    pub fn set_state(&mut self, x: &[f64]) -> Result<(), Refusal> {
         if x.len() != self.x.len() {
-            return Err(format!("a state of {} values does not fit a model of {} states", x.len(), self.x.len()));
+            return Err(format!("a state of {} values does not fit a model of {} states", x.len(), self.x.len()).into());
         }
-        if let Some((i, v)) = x.iter().enumerate().find(|&(_, &v)| !within_bound(v)) {
-            return Err(format!(
-                "state x[{i}] = {v} is beyond ±{MAX_STATE} (or not finite): not a state of this model"
-            ));
+        if let Some(i) = x.iter().position(|&v| !within_bound(v)) {
+            let reason = format!("beyond ±{MAX_STATE} (or not finite): not a state of this model");
+            return Err(Refusal::OutsideDomain { states: vec![i], reason });
         }
         // A host's solver (Model Exchange) may try any state: the gas laws refuse theirs as a step does.
         if let Some(model) = &self.nonlinear {
@@ -267,14 +232,26 @@ impl Simulation {
     /// Advances by h with inputs q(τ) = q0 + τ·slope.
     /// A step that cannot be taken (its discretization overflows, or RK4 would need too many
     /// sub-steps) is refused before the state changes; a state that is no longer finite after
-    /// it (inputs far beyond the linear range) is reported, never returned silently, and the
-    /// state goes back to where it was, so what is read after the error is the last good point.
-    pub fn step(&mut self, h: f64, q0: &Inputs, slope: &Inputs) -> Result<(), String> {
+    /// it (inputs far beyond the linear range) or outside the gas laws is reported, never
+    /// returned silently, and the state (with the next step size) goes back to where it was, so
+    /// what is read after the error is the last good point.
+    pub fn step(&mut self, h: f64, q0: &Inputs, slope: &Inputs) -> Result<(), Refusal> {
+        let next_dt = self.work.next_dt;
+        let result = self.advance(h, q0, slope);
+        if result.is_err() {
+            self.work.next_dt = next_dt;
+        }
+        result
+    }
+
+    fn advance(&mut self, h: f64, q0: &Inputs, slope: &Inputs) -> Result<(), Refusal> {
         // A clone of the handle (no allocation) so that the exact arm may borrow self.
         let handle = self.nonlinear.clone();
         let nonlinear = handle.as_deref();
         match (self.params.integrator, nonlinear) {
-            (Integrator::Exact, Some(_)) => return Err("the exact integrator cannot step the nonlinear model".into()),
+            (Integrator::Exact, Some(_)) => {
+                return Err(Refusal::Other("the exact integrator cannot step the nonlinear model".into()))
+            }
             (Integrator::Exact, None) => {
                 let i = self.discretization(h)?;
                 self.exact[i].1.advance(&mut self.x, &mut self.scratch, q0, slope);
@@ -293,7 +270,7 @@ impl Simulation {
                 };
                 if let Err(e) = result {
                     self.x.copy_from(&self.scratch);
-                    return Err(e);
+                    return Err(Refusal::Other(e));
                 }
             }
             (Integrator::Rk4, _) => {
@@ -322,14 +299,17 @@ impl Simulation {
             }
         }
         let valid = match (within_bounds(self.x.as_slice()), nonlinear) {
-            (false, Some(_)) if self.params.integrator == Integrator::Rk4 => Err(format!(
+            (false, Some(_)) if self.params.integrator == Integrator::Rk4 => Err(Refusal::Other(format!(
                 "the state would leave ±{MAX_STATE}: rk4 at rk4_step = {} s is unstable on this motion (its limit was checked on the linearization at rest, and the gas laws stiffen with the stroke): use integrator = adaptive or a smaller rk4_step",
                 self.params.rk4_step
-            )),
-            (false, _) => Err(format!(
-                "the state would leave ±{MAX_STATE}: the inputs (or their derivatives) are far beyond the model's {}",
-                if nonlinear.is_some() { "range" } else { "linear range" }
-            )),
+            ))),
+            (false, _) => Err(Refusal::OutsideDomain {
+                states: (0..self.x.len()).filter(|&i| !within_bound(self.x[i])).collect(),
+                reason: format!(
+                    "the state would leave ±{MAX_STATE}: the inputs (or their derivatives) are far beyond the model's {}",
+                    if nonlinear.is_some() { "range" } else { "linear range" }
+                ),
+            }),
             (true, Some(model)) => model.check(&self.x),
             (true, None) => Ok(()),
         };
