@@ -100,6 +100,7 @@ fn the_engine_reports_the_share_of_time_per_condition() {
         speed: 25.0,
         coherence: Coherence::Correlation(0.0),
         wheelbase: None,
+        surface: Default::default(),
     };
     let steps = (SECONDS / H).round() as usize;
     let mut case = Case::new("c", H, steps, &["out_of_range"], Inputs::Road(road));
