@@ -955,6 +955,10 @@
     <Real unit="K/s" derivative="T2_rr"/>
     <Annotations><Tool name="directDependencies"><Knowns names="T1_rr T2_rr p1_rr p2_rr"/></Tool></Annotations>
   </ScalarVariable>
+  <ScalarVariable name="out_of_range" valueReference="185" causality="output" variability="continuous" initial="calculated"
+      description="0 while the running mode holds, else the sum of the numbers of the conditions that fail: 1 a cushion corner lifted off (a margin at or below 0), 2 a tyre without load (total wheel load at or below 0), 4 |pitch| or |roll| of the body or a cargo layer at 0.1 rad or more, 8 a chamber pressure 20 % of P10 or more from P10, 16 a corner past its bump or rebound clearance (on an end stop the linear model does not have); the linear mode checks all, the nonlinear mode (which holds lift-off, the gas laws and the end stops) only 4. The log names the first of each (condition, element, time) once per run. Piecewise constant: its derivatives are 0, so no dependencies are declared">
+    <Real unit="1"/>
+  </ScalarVariable>
   </ModelVariables>
 
 </fmiModelDescription>

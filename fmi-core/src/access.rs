@@ -72,6 +72,14 @@ impl<M: Model> Life<M> {
         Ok(warnings)
     }
 
+    /// What the running model says of the point it has reached ([`crate::Running::news`]).
+    pub fn news(&mut self) -> Vec<String> {
+        match &mut self.phase {
+            Phase::Running { model, .. } => model.news(),
+            Phase::Configuring { .. } => Vec::new(),
+        }
+    }
+
     /// A communication step from `t` by `h`: `t` must be the current time and the step must
     /// end finite and not after the stop time. A step the model discards leaves the model and
     /// the time as they were.

@@ -75,6 +75,31 @@ impl<M: Model, S: Standard> Instance<M, S> {
         self.log.log(Status::Warning, &format!("{}: {message}", self.function));
     }
 
+    /// Logs what the running model says of the point it reached as warnings led by the function
+    /// and the time (to the microsecond: a sum of steps is no round number): Warning if it said
+    /// anything, else OK.
+    pub fn news(&mut self) -> Status {
+        let news = self.life.news();
+        let time = (self.life.time * 1e6).round() / 1e6;
+        for message in &news {
+            self.log.log(Status::Warning, &format!("{} at t = {time} s: {message}", self.function));
+        }
+        if news.is_empty() {
+            Status::Ok
+        } else {
+            Status::Warning
+        }
+    }
+
+    /// A communication step (both standards), then what the model says of its end; a step the
+    /// model cannot complete but a shorter one might is Discard.
+    pub fn do_step(&mut self, t: f64, h: f64) -> Status {
+        self.attempt(Call::DoStep, |i| {
+            i.life.do_step(t, h)?;
+            Ok(i.news())
+        })
+    }
+
     /// Runs `body` if `call` belongs to this interface and the standard's table allows it now;
     /// any refusal becomes Error with a message.
     pub fn run(&mut self, call: Call, body: impl FnOnce(&mut Self) -> ModelResult<Status>) -> Status {

@@ -140,4 +140,11 @@ pub trait Running: Values + 'static {
     /// Advances the model by h (time itself is kept by the FMI layer). A step it cannot
     /// complete leaves the model as it was; a [`Failure::Discard`] says a shorter one may do.
     fn do_step(&mut self, h: f64) -> Outcome<()>;
+    /// What the user should hear about the point just reached (after a communication step, or
+    /// a Model Exchange host's completed integrator step), e.g. that the model left its range
+    /// there: the layer logs each message as a warning with the function and the time, and the
+    /// call returns Warning. Each is said once; a model with nothing to say need not implement it.
+    fn news(&mut self) -> Vec<String> {
+        Vec::new()
+    }
 }

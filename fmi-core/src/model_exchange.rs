@@ -43,9 +43,10 @@ where
         self.run(Call::UpdateDiscreteStates, |_| Ok(Status::Ok))
     }
 
-    /// No step event and no termination: the host goes on integrating.
+    /// No step event and no termination: the host goes on integrating; what the model says of
+    /// the accepted point is logged (Warning then).
     pub fn completed_integrator_step(&mut self) -> Status {
-        self.run(Call::CompletedIntegratorStep, |_| Ok(Status::Ok))
+        self.run(Call::CompletedIntegratorStep, |i| Ok(i.news()))
     }
 
     /// The model does not depend on time explicitly: only the instance's clock moves.

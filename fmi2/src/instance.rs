@@ -53,7 +53,7 @@ impl<M: Model> Instance<M> {
     /// are those of the step's start), the status queries, the FMU-state functions, fmi2Reset and
     /// fmi2Terminate, and refuses fmi2DoStep and the setters.
     pub fn do_step(&mut self, t: f64, h: f64) -> Status {
-        let status = self.attempt(Call::DoStep, |i| i.life.do_step(t, h).map(|_| Status::Ok));
+        let status = self.0.do_step(t, h);
         if let (Status::Discard, Phase::Running { step_failed, .. }) = (status, &mut self.life.phase) {
             *step_failed = true;
         }

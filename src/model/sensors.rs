@@ -29,12 +29,6 @@ pub fn cushion_margin_rates(p: &Params, x: &DVector<f64>, xdot: &DVector<f64>) -
     std::array::from_fn(|k| compression(p, xdot, k, lowest[k]))
 }
 
-/// The footprint's corners (ξ, η) about the cargo's centre of mass.
-fn corners(p: &Params) -> [(f64, f64); 4] {
-    let (a, b) = (p.cargo_length / 2.0, p.cargo_width / 2.0);
-    [(a, b), (a, -b), (-a, b), (-a, -b)]
-}
-
 /// The dynamic compression of cushion `k` (0 lower, 1 upper) at a corner: the surface below
 /// minus the surface above, each at (ξ, η) from its heave, pitch and roll (the floor's origin
 /// is the body's centre, L9 ahead of the cargo's).
@@ -46,26 +40,29 @@ fn compression(p: &Params, x: &DVector<f64>, k: usize, (xi, eta): (f64, f64)) ->
     }
 }
 
-/// Each cushion's corner of least compression.
+/// Each cushion's corner of least compression among (±a, ±b) about the cargo's centre of mass.
+/// The compression is linear in (ξ, η), so that corner lies against its slopes (the pitch and
+/// roll differences across the cushion), at +a or +b where a slope is zero; found without
+/// comparing four corners, since every step checks it (model::range).
 fn lowest_corners(p: &Params, x: &DVector<f64>) -> [(f64, f64); 2] {
-    std::array::from_fn(|k| {
-        corners(p)
-            .into_iter()
-            .fold((f64::INFINITY, (0.0, 0.0)), |best, c| {
-                let d = compression(p, x, k, c);
-                if d < best.0 {
-                    (d, c)
-                } else {
-                    best
-                }
-            })
-            .1
+    let (a, b) = (p.cargo_length / 2.0, p.cargo_width / 2.0);
+    let layers = [(dof::BODY_Z, dof::CARGO1_Z), (dof::CARGO1_Z, dof::CARGO2_Z)];
+    layers.map(|(below, above)| {
+        // ∂compression/∂ξ and ∂/∂η of `compression` (pitch follows heave, roll follows pitch).
+        let (d_xi, d_eta) = (x[above + 1] - x[below + 1], x[below + 2] - x[above + 2]);
+        (if d_xi > 0.0 { -a } else { a }, if d_eta > 0.0 { -b } else { b })
     })
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The footprint's corners (ξ, η) about the cargo's centre of mass.
+    fn corners(p: &Params) -> [(f64, f64); 4] {
+        let (a, b) = (p.cargo_length / 2.0, p.cargo_width / 2.0);
+        [(a, b), (a, -b), (-a, b), (-a, -b)]
+    }
 
     #[test]
     fn at_rest_the_margins_are_the_static_compressions_of_docs_model() {
@@ -87,5 +84,32 @@ mod tests {
         let a = p.cargo_length / 2.0;
         assert!((margins[0] - (statics[0] - a * theta)).abs() < 1e-15, "{margins:?}");
         assert!((margins[1] - (statics[1] - a * theta)).abs() < 1e-15, "{margins:?}");
+    }
+
+    /// The corner found from the slopes is the least compressed of the four, in every sign
+    /// pattern of the pitch and roll differences (where one vanishes, two corners tie up to
+    /// the rounding of their sums).
+    #[test]
+    fn the_lowest_corner_is_the_least_of_the_four() {
+        let p = Params::default();
+        let angles = [-2e-3, 0.0, 1e-3];
+        for (i, j, k, l) in (0..81).map(|n| (n % 3, n / 3 % 3, n / 9 % 3, n / 27)) {
+            let mut x = DVector::zeros(40);
+            (x[dof::BODY_Z], x[dof::CARGO1_Z], x[dof::CARGO2_Z]) = (1e-3, -2e-3, 5e-4);
+            (x[dof::BODY_PITCH], x[dof::CARGO1_PITCH]) = (angles[i], angles[j]);
+            (x[dof::CARGO1_ROLL], x[dof::CARGO2_ROLL]) = (angles[k], angles[l]);
+            x[dof::CARGO2_PITCH] = 0.5 * angles[i];
+            let statics = static_cushion_compressions(&p);
+            let margins = cushion_margins(&p, &x);
+            for (c, margin) in margins.iter().enumerate() {
+                let least =
+                    corners(&p).iter().map(|&corner| compression(&p, &x, c, corner)).fold(f64::INFINITY, f64::min);
+                let error = (margin - (statics[c] + least)).abs();
+                assert!(
+                    error <= 16.0 * f64::EPSILON * statics[c],
+                    "cushion {c}, pattern {i}{j}{k}{l}: {margin} is {error} off"
+                );
+            }
+        }
     }
 }

@@ -399,6 +399,7 @@ fn linear_response(
         .iter()
         .map(|&vr| match VARIABLES[vr as usize].causality {
             Causality::CalculatedParameter => 0.0,
+            _ if vr == vr::OUT_OF_RANGE => 0.0, // piecewise constant
             _ => (moved[vr as usize] - base[vr as usize]) / step * scale,
         })
         .collect();

@@ -44,7 +44,7 @@ where
     with::<Instance<M>>(c, "fmi2CompletedIntegratorStep", |i| match (enter_event.as_mut(), terminate.as_mut()) {
         (Some(enter_event), Some(terminate)) => {
             let status = i.completed_integrator_step();
-            if status == Status::Ok {
+            if status <= Status::Warning {
                 (*enter_event, *terminate) = (FMI_FALSE, FMI_FALSE);
             }
             status

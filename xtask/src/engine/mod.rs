@@ -21,5 +21,5 @@ pub mod surface;
 
 pub use analysis::{Analysis, OutputMetrics};
 pub use case::{Case, Inputs, RoadCase, Value};
-pub use run::{Engine, Outcome};
+pub use run::{Engine, OutOfRange, Outcome};
 pub use surface::Surface;

@@ -120,6 +120,8 @@ impl Spectral {
             inputs: Vec::new(),
             seconds: started.elapsed().as_secs_f64(),
             instance_run: 1,
+            // No steps, so no point to check against the model's range.
+            out_of_range: None,
         })
     }
 

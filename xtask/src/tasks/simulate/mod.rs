@@ -101,6 +101,7 @@ fn time_domain(engine: &mut Engine, options: &Options, clock: &mut Clock) -> Res
     let figures: Vec<Figures> = traces.iter().map(Figures::of_trace).collect();
     let heading = format!("over t >= {RMS_FROM} s");
     print!("{}{}{}", report::case(options), report::rms_table(&figures, &heading), report::comfort(&figures));
+    print!("{}", report::out_of_range(&traces));
     if let Some(psd) = &options.psd {
         psd::run(options, psd, &traces)?;
     }
@@ -189,6 +190,7 @@ fn simulate(engine: &mut Engine, suspension: Suspension, options: &Options) -> R
         trace.push(k as f64 * options.step, q, &recorded);
     }
     trace.fmu_seconds = outcome.seconds;
+    trace.out_of_range = outcome.out_of_range;
     Ok(trace)
 }
 

@@ -82,6 +82,34 @@ pub fn rms_table(figures: &[Figures], heading: &str) -> String {
     text
 }
 
+/// The share of the run's steps at which the FMU's mode did not hold (its `out_of_range`),
+/// per suspension and condition (docs/validity.md, "What the FMU checks").
+pub fn out_of_range(traces: &[Trace]) -> String {
+    let mut text = String::new();
+    for trace in traces {
+        let Some(shares) = &trace.out_of_range else { continue };
+        let failing: Vec<String> = shares
+            .conditions
+            .iter()
+            .filter(|(_, share)| *share > 0.0)
+            .map(|(name, share)| format!("{name} {:.2} %", 100.0 * share))
+            .collect();
+        let name = trace.suspension.name();
+        text += &match failing.is_empty() {
+            true => format!("  {name:<5} within the model's range at every step\n"),
+            false => format!(
+                "  {name:<5} out of the model's range {:.2} % of the time: {}\n",
+                100.0 * shares.any,
+                failing.join(", ")
+            ),
+        };
+    }
+    match text.is_empty() {
+        true => text,
+        false => format!("\nValidity (out_of_range after every step; docs/validity.md)\n{text}"),
+    }
+}
+
 /// ISO 2631-1's figures of the Wk-weighted seat acceleration with Annex C's comfort reaction,
 /// per suspension; nothing when it was not recorded.
 pub fn comfort(figures: &[Figures]) -> String {
@@ -165,5 +193,25 @@ mod tests {
         without.names.pop();
         without.columns.pop();
         assert_eq!(comfort(&[Figures::of_trace(&without)]), "");
+    }
+
+    /// Only the failing conditions are listed, with their shares; a run without the output
+    /// (another FMU) says nothing.
+    #[test]
+    fn out_of_range_lists_the_failing_conditions() {
+        let mut air = trace(Suspension::Air, |_, _| 0.0);
+        let conditions = vec![("cushion_lift_off", 0.16), ("tyre_lift_off", 0.095), ("large_angle", 0.0)];
+        air.out_of_range = Some(crate::engine::OutOfRange { any: 0.248, conditions });
+        let mut leaf = trace(Suspension::Leaf, |_, _| 0.0);
+        leaf.out_of_range = Some(crate::engine::OutOfRange { any: 0.0, conditions: vec![("large_angle", 0.0)] });
+        let text = out_of_range(&[air, leaf]);
+        assert!(
+            text.contains(
+                "air   out of the model's range 24.80 % of the time: cushion_lift_off 16.00 %, tyre_lift_off 9.50 %\n"
+            ),
+            "{text}"
+        );
+        assert!(text.contains("leaf  within the model's range at every step\n"), "{text}");
+        assert_eq!(out_of_range(&[trace(Suspension::Air, |_, _| 0.0)]), "");
     }
 }
