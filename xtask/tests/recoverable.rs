@@ -24,6 +24,7 @@ use raw_fmu3::{record, Log, RawFmu3, OK};
 
 const NX: usize = STATES.len();
 const NZ: usize = EVENT_INDICATORS;
+const WARNING: i32 = 1;
 const DISCARD: i32 = 2;
 /// The host's RK4 step over the block, and how long it drives.
 const DT: f64 = 1e-4;
@@ -186,7 +187,8 @@ fn fmi2_co_simulation_discards_a_step_that_would_leave_the_gas_laws_with_the_sta
         let saved = fmu.get_fmu_state().expect("fmi2GetFMUstate");
         let before = outputs(&fmu);
         let status = fmu.do_step(t, H);
-        if status != Status::Ok {
+        // Taken (the fall tilts the truck past the small angles first: a warning), or not.
+        if !common::stepped(&fmu, status) {
             break (status, saved, before);
         }
         assert_eq!(fmu.free_fmu_state(saved), Status::Ok);
@@ -247,7 +249,10 @@ fn fmi3_co_simulation_discards_the_step_in_step_mode_and_a_shorter_one_goes_on()
         assert!(t < 2.0, "the wheel never left the gas laws: {:?}", fmu.log.lock().unwrap());
         let before = fmu.get(&OUTPUTS.map(vr)).1;
         let (status, last) = fmu.step(t, H);
-        if status != OK {
+        // Taken: OK, or the warning that the fall tilted the truck past the small angles.
+        let warned =
+            || fmu.log.lock().unwrap().last().is_some_and(|r| r.0 == WARNING && r.1.contains("leaves its range"));
+        if !(status == OK || status == WARNING && warned()) {
             break (status, last, before);
         }
         t = last;
