@@ -9,32 +9,15 @@
 #[allow(dead_code)] // VehicleCargo's cdylib is not built here
 mod common;
 
+use common::road_profile::{library, texts, vr};
+
 use std::ffi::c_int;
-use std::sync::OnceLock;
 
 use fmi2::bytes::checksum;
 use xtask::host::{Instance, Library, LogRecord, Status};
 
 /// The default experiment's communication step.
 const H: f64 = 0.0025;
-
-fn library() -> Library {
-    Library::load(common::road_profile_cdylib()).unwrap_or_else(|error| panic!("{error}"))
-}
-
-/// RoadProfile's modelDescription.xml, rendered as its build.rs does (GUID included).
-fn texts() -> &'static xtask::archive::Texts {
-    static TEXTS: OnceLock<xtask::archive::Texts> = OnceLock::new();
-    TEXTS.get_or_init(|| xtask::archive::ROAD_PROFILE.texts().unwrap())
-}
-
-/// The value reference of `name`, read from the XML (so it cannot drift from the binary's).
-fn vr(name: &str) -> u32 {
-    let xml = &texts().model_description;
-    let tag = format!("name=\"{name}\" valueReference=\"");
-    let at = xml.find(&tag).unwrap_or_else(|| panic!("RoadProfile has no variable {name:?}")) + tag.len();
-    xml[at..].split('"').next().unwrap().parse().unwrap()
-}
 
 /// Every Real the host may read: the speed, q1–q4 and the distance.
 fn reals() -> Vec<u32> {

@@ -5,25 +5,9 @@
 #[allow(dead_code)] // VehicleCargo's cdylib is not built here
 mod common;
 
-use std::sync::OnceLock;
+use common::road_profile::{library, texts, vr};
 
 use xtask::host::{Instance, Library, Status};
-
-fn library() -> Library {
-    Library::load(common::road_profile_cdylib()).unwrap_or_else(|error| panic!("{error}"))
-}
-
-fn texts() -> &'static xtask::archive::Texts {
-    static TEXTS: OnceLock<xtask::archive::Texts> = OnceLock::new();
-    TEXTS.get_or_init(|| xtask::archive::ROAD_PROFILE.texts().unwrap())
-}
-
-fn vr(name: &str) -> u32 {
-    let xml = &texts().model_description;
-    let tag = format!("name=\"{name}\" valueReference=\"");
-    let at = xml.find(&tag).unwrap_or_else(|| panic!("RoadProfile has no variable {name:?}")) + tag.len();
-    xml[at..].split('"').next().unwrap().parse().unwrap()
-}
 
 const WHEELS: [&str; 4] = ["q1", "q2", "q3", "q4"];
 

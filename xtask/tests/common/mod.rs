@@ -10,6 +10,9 @@ pub fn cdylib() -> &'static Path {
     LIBRARY.get_or_init(|| build("vehicle-cargo", "libvehicle_cargo.so"))
 }
 
+#[allow(dead_code)] // not every test binary drives RoadProfile
+pub mod road_profile;
+
 /// RoadProfile's cdylib, `libroad_profile.so`: another model on the same FMI layer.
 #[allow(dead_code)] // not every test binary drives RoadProfile
 pub fn road_profile_cdylib() -> &'static Path {
