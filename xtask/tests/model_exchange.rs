@@ -271,6 +271,16 @@ fn the_event_indicators_are_the_nonlinear_contacts_and_constants_in_the_linear_m
     assert!(acc < -100.0, "the linear cushion pulls the layer back: {acc}");
 }
 
+/// A Model Exchange instance of the nonlinear mode, initialized, in continuous-time mode.
+fn nonlinear_in_continuous_time(library: &Library) -> Instance<'_> {
+    let mut fmu = instance(library, FmuType::ModelExchange);
+    assert_eq!(fmu.set_integer(&[vr("modelType"), vr("integrator")], &[2, 3]), Status::Ok);
+    initialize(&mut fmu);
+    assert_eq!(fmu.new_discrete_states().0, Status::Ok);
+    assert_eq!(fmu.enter_continuous_time_mode(), Status::Ok);
+    fmu
+}
+
 /// The end stops' indicators (bump fl…rr, then rebound fl…rr, after the 12 contacts) are the
 /// free travel left over the clearance: a front-left wheel raised 0.1 m into its 80 mm bump
 /// stop crosses its indicator, and its stop pushes the body up; the chambers'
@@ -278,11 +288,7 @@ fn the_event_indicators_are_the_nonlinear_contacts_and_constants_in_the_linear_m
 #[test]
 fn the_end_stops_are_event_indicators_and_the_temperatures_states_in_the_nonlinear_mode() {
     let library = library();
-    let mut fmu = instance(&library, FmuType::ModelExchange);
-    assert_eq!(fmu.set_integer(&[vr("modelType"), vr("integrator")], &[2, 3]), Status::Ok);
-    initialize(&mut fmu);
-    assert_eq!(fmu.new_discrete_states().0, Status::Ok);
-    assert_eq!(fmu.enter_continuous_time_mode(), Status::Ok);
+    let mut fmu = nonlinear_in_continuous_time(&library);
     let (mut rest, mut raised, mut x, mut dx) = ([f64::NAN; NZ], [f64::NAN; NZ], [0.0; NX], [0.0; NX]);
     assert_eq!(fmu.get_event_indicators(&mut rest), Status::Ok);
     assert!(rest[12..].iter().all(|&z| (z - 1.0).abs() < 0.01), "{rest:?}");
@@ -312,11 +318,7 @@ fn the_end_stops_are_event_indicators_and_the_temperatures_states_in_the_nonline
 #[test]
 fn a_state_outside_the_gas_laws_is_discarded_in_the_nonlinear_mode_and_changes_nothing() {
     let library = library();
-    let mut fmu = instance(&library, FmuType::ModelExchange);
-    assert_eq!(fmu.set_integer(&[vr("modelType"), vr("integrator")], &[2, 3]), Status::Ok);
-    initialize(&mut fmu);
-    assert_eq!(fmu.new_discrete_states().0, Status::Ok);
-    assert_eq!(fmu.enter_continuous_time_mode(), Status::Ok);
+    let mut fmu = nonlinear_in_continuous_time(&library);
     let (mut before, mut after) = ([0.0; NX], [0.0; NX]);
     assert_eq!(fmu.get_continuous_states(&mut before), Status::Ok);
     let mut x = before;
