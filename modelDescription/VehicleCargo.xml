@@ -917,22 +917,22 @@
   </ScalarVariable>
   <ScalarVariable name="T1_rl" valueReference="177" causality="output" variability="continuous" initial="calculated"
       description="Gas temperature of the main chamber of the rear-left air springs (nonlinear mode; T0 in the linear mode and with leaf springs)">
-    <Real unit="K" nominal="300"/>
+    <Real unit="K" displayUnit="degC" nominal="300"/>
     <Annotations><Tool name="directDependencies"><Knowns names="T1_rl"/></Tool></Annotations>
   </ScalarVariable>
   <ScalarVariable name="T2_rl" valueReference="178" causality="output" variability="continuous" initial="calculated"
       description="Gas temperature of the auxiliary chamber of the rear-left air springs (nonlinear mode; T0 in the linear mode and with leaf springs)">
-    <Real unit="K" nominal="300"/>
+    <Real unit="K" displayUnit="degC" nominal="300"/>
     <Annotations><Tool name="directDependencies"><Knowns names="T2_rl"/></Tool></Annotations>
   </ScalarVariable>
   <ScalarVariable name="T1_rr" valueReference="179" causality="output" variability="continuous" initial="calculated"
       description="Gas temperature of the main chamber of the rear-right air springs (nonlinear mode; T0 in the linear mode and with leaf springs)">
-    <Real unit="K" nominal="300"/>
+    <Real unit="K" displayUnit="degC" nominal="300"/>
     <Annotations><Tool name="directDependencies"><Knowns names="T1_rr"/></Tool></Annotations>
   </ScalarVariable>
   <ScalarVariable name="T2_rr" valueReference="180" causality="output" variability="continuous" initial="calculated"
       description="Gas temperature of the auxiliary chamber of the rear-right air springs (nonlinear mode; T0 in the linear mode and with leaf springs)">
-    <Real unit="K" nominal="300"/>
+    <Real unit="K" displayUnit="degC" nominal="300"/>
     <Annotations><Tool name="directDependencies"><Knowns names="T2_rr"/></Tool></Annotations>
   </ScalarVariable>
   <ScalarVariable name="der(T1_rl)" valueReference="181" causality="local" variability="continuous" initial="calculated"
