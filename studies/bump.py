@@ -45,6 +45,22 @@ BUMPS: dict[str, dict[str, Any]] = {
 # road's response to the bump alone is no longer exact superposition: the cam envelops the
 # bump and the roughness together.
 EVENT_KIND, ENVELOPING = 1, 1
+# The block the study crosses unless told otherwise (HEIGHT:LENGTH, m), with point tyres and with
+# the cam: where the tyre's enveloping matters most.
+DEFAULT_BLOCK = "0.12:0.3"
+
+
+def blocks(text: str) -> dict[str, dict[str, Any]]:
+    """A block of `text` = HEIGHT:LENGTH (m) with vertical edges, as crossed with point tyres and
+    with the tandem elliptical cam."""
+    height, length = map(float, text.split(":"))
+    title = f"block, {100 * height:g} cm high, {length:g} m long, vertical edges"
+    return {f"block {text}": dict(kind=4, height=height, length=length, title=title + ", point tyres"),
+            f"block {text} cam": dict(kind=4, height=height, length=length, enveloping=2,
+                                      title=title + ", tyres enveloping it (tandem cam)")}
+
+
+DEFAULT_BLOCK_TITLES = [spec["title"] for spec in blocks(DEFAULT_BLOCK).values()]
 POSITION = 5.0          # m: where the bump starts, ahead of the front axle's start
 AFTER = 4.0             # s simulated after the rear wheels leave the bump
 WINDOW = 5.0            # s: RMS window, from 0.5 s before the front wheels reach the bump
@@ -258,6 +274,12 @@ does the air rear suspension help? Two bumps, both raised cosines across the ful
 - **speed bump**, 7.5 cm high and 0.5 m long: a parking-lot speed bump (typically 7.5–15 cm high
   and 0.3–0.9 m long), the lowest and shortest of them.
 
+Then a **block** with vertical edges (RoadProfile's `event1_kind = 4`), 12 cm high and 0.3 m long
+(the lift-off studies' block), crossed twice: with point tyres (the road under a point reaches the
+wheel as a step) and with tyres that envelop it (`enveloping = tandemCam`, the tandem elliptical
+cam of docs/model.md, "Tyres that envelop"). With the cam the bump alone is the difference of two
+runs with the cam, which envelops the block and the roughness together.
+
 The system is road_truck.ssp's: the paper's truck (3000 kg of cargo in two layers, P10 = 0.57 MPa,
 RF = 0.5e6 Pa·s/kg) driven by RoadProfile (class B, seed 1), started at equilibrium, with the road
 linear between the {h * 1e3:g} ms communication points (input derivatives). The model is linear and
@@ -280,12 +302,12 @@ and cargo stay in contact, which a real one does not.
         parts.append(f"## {spec['title'].capitalize()}\n\n{table(results, b)}\n\n"
                      f"Air against leaf, upper cargo, at {speeds} km/h: peak {pct(change(results, b, 'peak'))}, "
                      f"RMS {pct(change(results, b, 'rms'))}, VDV {pct(change(results, b, 'vdv'))}.\n")
-    extra = [spec["title"] for spec in BUMPS.values() if spec.get("kind", EVENT_KIND) != EVENT_KIND]
-    if extra or any(spec.get("enveloping", ENVELOPING) != ENVELOPING for spec in BUMPS.values()):
-        parts.append("This run was asked for more than the two bumps above (`--block`, `--enveloping`): "
-                     + "; ".join(extra or ["the same bumps"]) + ". Where the title says so, the tyres are the "
-                     "tandem elliptical cam (docs/model.md, \"Tyres that envelop\"), and the bump alone is the "
-                     "difference of two runs with the cam, which envelops the bump and the roughness together.\n")
+    blocks = [spec["title"] for spec in BUMPS.values() if spec.get("kind", EVENT_KIND) != EVENT_KIND]
+    if blocks != DEFAULT_BLOCK_TITLES or any(spec.get("enveloping", ENVELOPING) != ENVELOPING
+                                              for spec in BUMPS.values() if spec.get("kind", EVENT_KIND) == EVENT_KIND):
+        parts.append("This run was asked for other crossings than the default ones (`--block`, `--enveloping`): "
+                     + "; ".join(blocks or ["the same bumps"]) + ". Where the title says so, the tyres are the "
+                     "tandem elliptical cam.\n")
     parts.append("![Upper cargo layer and floor under the cargo over the bumps](figures/bump_time_series.png)\n")
     parts.append(findings(results))
     if nonlinear:
@@ -361,19 +383,19 @@ def main(argv=None):
     parser.add_argument("--docs", default=str(rs.ROOT / "docs"), help="where bump.md and figures/ go")
     parser.add_argument("--ssp", default=rs.ssp_file())
     parser.add_argument("--step", type=float, default=H)
-    parser.add_argument("--block", action="append", default=[], metavar="HEIGHT:LENGTH",
-                        help="also cross a block of HEIGHT and LENGTH m with vertical edges (RoadProfile's "
-                             "event kind 4) across the road (repeatable)")
+    parser.add_argument("--block", action="append", metavar="HEIGHT:LENGTH",
+                        help="the blocks of HEIGHT and LENGTH m with vertical edges (RoadProfile's event kind 4) "
+                             "across the road, each crossed with point tyres and with the tandem cam "
+                             f"(repeatable; default {DEFAULT_BLOCK})")
     parser.add_argument("--enveloping", choices=("none", "tandemCam"), default="none",
                         help="the tyres: the road under a point (none) or the tandem elliptical cam")
     args = parser.parse_args(argv)
-    for text in args.block:
-        height, length = map(float, text.split(":"))
-        BUMPS[f"block {text}"] = dict(kind=4, height=height, length=length,
-                                      title=f"block, {100 * height:g} cm high, {length:g} m long, vertical edges")
+    for text in args.block or [DEFAULT_BLOCK]:
+        BUMPS.update(blocks(text))
     if args.enveloping == "tandemCam":
         for spec in BUMPS.values():
-            spec.update(enveloping=2, title=spec["title"] + ", tyres enveloping it (tandem cam)")
+            if spec.get("kind", EVENT_KIND) == EVENT_KIND:
+                spec.update(enveloping=2, title=spec["title"] + ", tyres enveloping it (tandem cam)")
     started = time.perf_counter()
     results = study(args.ssp, args.step)
     nonlinear = {(b, s): nonlinear_response(args.ssp, s, BUMPS[b], args.step) for b in BUMPS for s in SPEEDS_KMH}
