@@ -1,8 +1,12 @@
 //! FMI 2.0's state table, for Co-Simulation and Model Exchange in one: for every group of
-//! functions, the states in which it may be called (as in the standard and the Modelica
-//! Reference FMUs). The two interfaces share Instantiated, InitializationMode, Terminated and
-//! Error; a call of the other interface is refused whatever the state (the core's
-//! [`Call::belongs_to`]).
+//! functions, the states in which it may be called (FMI 2.0.4, the tables of sections 3.2.3
+//! for Model Exchange and 4.2.4 for Co-Simulation, as the standard's own fmuTemplate and the
+//! Modelica Reference FMUs encode them). The two interfaces share Instantiated,
+//! InitializationMode, Terminated and Error; a call of the other interface is refused whatever
+//! the state (the core's [`Call::belongs_to`]). Three cells that look odd are the standard's:
+//! fmi2GetDerivatives is not allowed in Initialization Mode while fmi2GetEventIndicators and
+//! fmi2GetContinuousStates are, and fmi2SetTime is allowed in Event Mode as well as in
+//! Continuous-Time Mode.
 
 use fmi_core::state_machine::{Call, FmuStateNames, Standard, State::*, States};
 
