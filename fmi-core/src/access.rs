@@ -40,8 +40,13 @@ fn same_time(a: f64, b: f64, h: f64) -> bool {
 }
 
 impl<M: Model> Life<M> {
-    /// The experiment's start and (optional) stop time.
-    pub fn set_experiment(&mut self, start: f64, stop: Option<f64>) -> ModelResult<()> {
+    /// The experiment's (optional) tolerance, start and (optional) stop time. The model keeps
+    /// its own accuracy parameters, so a tolerance is only checked: one that is not a positive
+    /// finite number is a host's mistake, not a request to ignore.
+    pub fn set_experiment(&mut self, tolerance: Option<f64>, start: f64, stop: Option<f64>) -> ModelResult<()> {
+        if let Some(tolerance) = tolerance.filter(|t| !(t.is_finite() && *t > 0.0)) {
+            return Err(format!("tolerance = {tolerance} must be a positive finite number"));
+        }
         if !start.is_finite() {
             return Err(format!("startTime = {start} is not finite"));
         }

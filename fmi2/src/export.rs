@@ -76,8 +76,8 @@ macro_rules! export_fmi2 {
                     callbacks: *const CallbackFunctions, _visible: Boolean, logging_on: Boolean) -> Component
                     = ffi::instantiate::<M>(name, fmu_type, guid, callbacks, logging_on);
                 fmi2FreeInstance(c: Component) -> () = core_ffi::free_instance::<I>(c);
-                fmi2SetupExperiment(c: Component, _tol_defined: Boolean, _tol: Real, start: Real, stop_defined: Boolean,
-                    stop: Real) -> Status = ffi::setup_experiment::<M>(c, start, stop_defined, stop);
+                fmi2SetupExperiment(c: Component, tol_defined: Boolean, tol: Real, start: Real, stop_defined: Boolean,
+                    stop: Real) -> Status = ffi::setup_experiment::<M>(c, tol_defined, tol, start, stop_defined, stop);
                 fmi2EnterInitializationMode(c: Component) -> Status
                     = ffi::simple::<M>(c, "fmi2EnterInitializationMode", |i| i.enter_initialization_mode());
                 fmi2ExitInitializationMode(c: Component) -> Status

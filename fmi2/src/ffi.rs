@@ -70,9 +70,17 @@ pub unsafe fn set_debug_logging<M: Model>(c: Component, on: Boolean, n: usize, c
     })
 }
 
-pub unsafe fn setup_experiment<M: Model>(c: Component, start: Real, stop_defined: Boolean, stop: Real) -> Status {
+pub unsafe fn setup_experiment<M: Model>(
+    c: Component,
+    tolerance_defined: Boolean,
+    tolerance: Real,
+    start: Real,
+    stop_defined: Boolean,
+    stop: Real,
+) -> Status {
     with::<Instance<M>>(c, "fmi2SetupExperiment", |i| {
-        i.setup_experiment(start, (stop_defined != FMI_FALSE).then_some(stop))
+        let tolerance = (tolerance_defined != FMI_FALSE).then_some(tolerance);
+        i.setup_experiment(tolerance, start, (stop_defined != FMI_FALSE).then_some(stop))
     })
 }
 

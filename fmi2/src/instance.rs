@@ -16,8 +16,8 @@ fmi_core::standard_instance!(
 );
 
 impl<M: Model> Instance<M> {
-    pub fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> Status {
-        self.run(Call::SetupExperiment, |i| i.life.set_experiment(start, stop).map(|_| Status::Ok))
+    pub fn setup_experiment(&mut self, tolerance: Option<f64>, start: f64, stop: Option<f64>) -> Status {
+        self.run(Call::SetupExperiment, |i| i.life.set_experiment(tolerance, start, stop).map(|_| Status::Ok))
     }
 
     pub fn enter_initialization_mode(&mut self) -> Status {

@@ -63,8 +63,8 @@ macro_rules! export_fmi3 {
                     _visible: Boolean, logging_on: Boolean, env: InstanceEnvironment, log: Option<LogMessage>)
                     -> InstancePtr = ffi::instantiate_model_exchange::<M>(name, token, logging_on, env, log);
                 fmi3FreeInstance(c: InstancePtr) -> () = core_ffi::free_instance::<I>(c);
-                fmi3EnterInitializationMode(c: InstancePtr, _tol_defined: Boolean, _tol: f64, start: f64,
-                    stop_defined: Boolean, stop: f64) -> Status = ffi::enter_initialization_mode::<M>(c, start, stop_defined, stop);
+                fmi3EnterInitializationMode(c: InstancePtr, tol_defined: Boolean, tol: f64, start: f64, stop_defined: Boolean,
+                    stop: f64) -> Status = ffi::enter_initialization_mode::<M>(c, tol_defined, tol, start, stop_defined, stop);
                 fmi3ExitInitializationMode(c: InstancePtr) -> Status
                     = ffi::simple::<M>(c, "fmi3ExitInitializationMode", |i| i.exit_initialization_mode());
                 fmi3Terminate(c: InstancePtr) -> Status = ffi::simple::<M>(c, "fmi3Terminate", |i| i.terminate());

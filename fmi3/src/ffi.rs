@@ -152,12 +152,14 @@ pub unsafe fn simple<M: Model>(
 
 pub unsafe fn enter_initialization_mode<M: Model>(
     c: InstancePtr,
+    tolerance_defined: Boolean,
+    tolerance: f64,
     start: f64,
     stop_defined: Boolean,
     stop: f64,
 ) -> Status {
     with::<Instance<M>>(c, "fmi3EnterInitializationMode", |i| {
-        i.enter_initialization_mode(start, stop_defined.then_some(stop))
+        i.enter_initialization_mode(tolerance_defined.then_some(tolerance), start, stop_defined.then_some(stop))
     })
 }
 

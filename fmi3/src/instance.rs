@@ -47,9 +47,9 @@ impl<M: Model> Instance<M> {
     pub const TIME: u32 = M::VARIABLES.len() as u32;
 
     /// FMI 3.0 sets up the experiment as it enters initialization.
-    pub fn enter_initialization_mode(&mut self, start: f64, stop: Option<f64>) -> Status {
+    pub fn enter_initialization_mode(&mut self, tolerance: Option<f64>, start: f64, stop: Option<f64>) -> Status {
         self.run(Call::EnterInitializationMode, |i| {
-            i.life.set_experiment(start, stop)?;
+            i.life.set_experiment(tolerance, start, stop)?;
             i.life.enter_initialization();
             Ok(Status::Ok)
         })

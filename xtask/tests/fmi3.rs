@@ -788,3 +788,23 @@ fn instances_on_threads_are_independent() {
     }
     assert_ne!(sequential[0], sequential[1]);
 }
+
+/// fmi3EnterInitializationMode refuses a tolerance that is no positive finite number, naming it
+/// (it took NaN, −1 and inf without a word), and takes a sound one.
+#[test]
+fn a_tolerance_that_is_no_positive_finite_number_is_refused_naming_it() {
+    for (tolerance, expected) in [(f64::NAN, ERROR), (-1.0, ERROR), (f64::INFINITY, ERROR), (1e-6, OK)] {
+        let (i, log) = instantiate(GUID, false);
+        assert!(!i.is_null());
+        // SAFETY: a live instance, freed once.
+        unsafe {
+            assert_eq!((api().enter_initialization_mode)(i, true, tolerance, 0.0, false, 0.0), expected);
+            (api().free_instance)(i);
+        }
+        let log = log.lock().unwrap();
+        let named = log
+            .iter()
+            .any(|(s, m)| *s == ERROR && m.contains("fmi3EnterInitializationMode") && m.contains("tolerance"));
+        assert_eq!(named, expected == ERROR, "{tolerance}: {log:?}");
+    }
+}

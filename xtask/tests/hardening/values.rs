@@ -366,3 +366,25 @@ fn valve_openings_outside_zero_to_one_are_refused() {
     let fmu = Fmu::new("hostile valve");
     assert_ne!(fmu.restore(&blob.build()), OK, "a serialized opening of 1.5 was accepted");
 }
+
+/// The hostile pass's finding: fmi2SetupExperiment took a tolerance of NaN, −1 or inf without a
+/// word. The model keeps its own accuracy parameters, but a tolerance that is no positive finite
+/// number is the host's mistake: refused naming it, and after a reset a sound one is taken.
+#[test]
+fn a_tolerance_that_is_no_positive_finite_number_is_refused_naming_it() {
+    let fmu = Fmu::new("tolerance");
+    for bad in [f64::NAN, -1.0, 0.0, f64::INFINITY] {
+        // SAFETY: a live component; plain values.
+        unsafe {
+            assert_eq!((fmu.api.reset)(fmu.c), OK);
+            fmu.clear_log();
+            let status = (fmu.api.setup_experiment)(fmu.c, 1, bad, 0.0, 0, 0.0);
+            fmu.assert_refused(status, &["fmi2SetupExperiment", "tolerance", &format!("{bad}")]);
+        }
+    }
+    // SAFETY: as above.
+    unsafe {
+        assert_eq!((fmu.api.reset)(fmu.c), OK);
+        assert_eq!((fmu.api.setup_experiment)(fmu.c, 1, 1e-6, 0.0, 0, 0.0), OK, "{:#?}", fmu.log());
+    }
+}
