@@ -104,9 +104,9 @@ def test_former_locals_are_outputs(variables):
 
 
 def test_only_the_wheel_loads_depend_directly_on_inputs(fmu_path):
-    """docs/interface.md: wheel_load_i depends directly on q_i and q_i_vel, every other output on
-    no input; every output lists the states it depends on (an absent attribute would mean "on
-    everything")."""
+    """docs/interface.md: wheel_load_i depends directly on q_i and q_i_vel, out_of_range on every
+    road input (its tyre condition reads the wheel loads), every other output on no input; every
+    output lists the states it depends on (an absent attribute would mean "on everything")."""
     root = ET.fromstring(zipfile.ZipFile(fmu_path).read("modelDescription.xml"))
     variables = root.findall("./ModelVariables/ScalarVariable")
     names = [v.get("name") for v in variables]
@@ -118,5 +118,7 @@ def test_only_the_wheel_loads_depend_directly_on_inputs(fmu_path):
         declared = [int(i) for i in unknown.get("dependencies").split()]
         q = "q" + str("fl fr rl rr".split().index(corner) + 1) if corner != name else None
         expected = [names.index(q) + 1, names.index(q + "_vel") + 1] if q else []
+        if name == "out_of_range":
+            expected = sorted(names.index(f"q{k}{rate}") + 1 for k in range(1, 5) for rate in ("", "_vel"))
         assert [i for i in declared if i in inputs] == expected, name
         assert any(i not in inputs for i in declared), f"{name} depends on no state"

@@ -956,8 +956,9 @@
     <Annotations><Tool name="directDependencies"><Knowns names="T1_rr T2_rr p1_rr p2_rr"/></Tool></Annotations>
   </ScalarVariable>
   <ScalarVariable name="out_of_range" valueReference="185" causality="output" variability="continuous" initial="calculated"
-      description="0 while the running mode holds, else the sum of the numbers of the conditions that fail: 1 a cushion corner lifted off (a margin at or below 0), 2 a tyre without load (total wheel load at or below 0), 4 |pitch| or |roll| of the body or a cargo layer at 0.1 rad or more, 8 a chamber pressure 20 % of P10 or more from P10, 16 a corner past its bump or rebound clearance (on an end stop the linear model does not have); the linear mode checks all, the nonlinear mode (which holds lift-off, the gas laws and the end stops) only 4. The log names the first of each (condition, element, time) once per run. Piecewise constant: its derivatives are 0, so no dependencies are declared">
+      description="0 while the running mode holds, else the sum of the numbers of the conditions that fail: 1 a cushion corner lifted off (a margin at or below 0), 2 a tyre without load (total wheel load at or below 0), 4 |pitch| or |roll| of the body or a cargo layer at 0.1 rad or more, 8 a chamber pressure 20 % of P10 or more from P10, 16 a corner past its bump or rebound clearance (on an end stop the linear model does not have); the linear mode checks all, the nonlinear mode (which holds lift-off, the gas laws and the end stops) only 4. The log names the first of each (condition, element, time) once per run. Piecewise constant: its derivatives are 0 wherever they exist, but it depends on the states and road inputs its conditions read, which the dependencies list">
     <Real unit="1"/>
+    <Annotations><Tool name="directDependencies"><Knowns names="body_pitch body_roll body_z cargo1_pitch cargo1_roll cargo1_z cargo2_pitch cargo2_roll cargo2_z p1_rl p1_rr p2_rl p2_rr q1 q1_vel q2 q2_vel q3 q3_vel q4 q4_vel wheel_fl_z wheel_fl_z_vel wheel_fr_z wheel_fr_z_vel wheel_rl_z wheel_rl_z_vel wheel_rr_z wheel_rr_z_vel"/></Tool></Annotations>
   </ScalarVariable>
   </ModelVariables>
 

@@ -4,7 +4,8 @@
 //! Oracles: no panic (libFuzzer aborts on any, even one the C boundary catches), no crash or
 //! hang, only defined statuses, every fmi2Error logged with the function's name, every
 //! message safe for printf-like loggers, and every Real that fmi2GetReal returns with fmi2OK
-//! finite.
+//! finite; a step accepted only when the input derivatives keep q1–q4 in their declared ranges
+//! over it (K23), and a step shorter than 1e-14 s never refused as fallen (K24).
 #![no_main]
 
 fuzz_harness::target!(vehicle_cargo);
@@ -80,18 +81,26 @@ enum Op {
 
 const CATEGORIES: [&str; 6] = ["logEvents", "logStatusWarning", "logStatusError", "logStatusFatal", "logAll", "%s%n"];
 
+/// The road inputs, whose input derivatives ramp them over a step.
+const ROAD: [&str; 4] = ["q1", "q2", "q3", "q4"];
+
+/// The derivatives of q1–q4 pending for `fmu`'s next step, as far as the target knows them
+/// (None after a restored state or a call that failed half-way: not known).
+type Slopes = Option<[f64; 4]>;
+
 fuzz_target!(|input: (String, Vec<Op>)| {
     let (name, ops) = input;
     let mut fmu = Fmu::new(&name);
     let mut other = Fmu::new("other %s%n");
+    let mut slopes: Slopes = Some([0.0; 4]);
     for op in ops.into_iter().take(64) {
-        run(&mut fmu, &mut other, op);
+        run(&mut fmu, &mut other, &mut slopes, op);
     }
     fmu.assert_observations_finite("end");
     drop(fmu);
 });
 
-fn run(fmu: &mut Fmu, other: &mut Fmu, op: Op) {
+fn run(fmu: &mut Fmu, other: &mut Fmu, slopes: &mut Slopes, op: Op) {
     let c = fmu.c;
     // SAFETY: every pointer passed below is valid for its count (NULL ones only with a count
     // the FMU must refuse), and states are the FMU's own.
@@ -118,7 +127,8 @@ fn run(fmu: &mut Fmu, other: &mut Fmu, op: Op) {
                 fmu.check(api::fmi2Terminate(c), "fmi2Terminate");
             }
             Op::Reset => {
-                fmu.check(api::fmi2Reset(c), "fmi2Reset");
+                let s = fmu.check(api::fmi2Reset(c), "fmi2Reset");
+                *slopes = (s == vehicle_cargo::fmi::types::Status::Ok).then_some([0.0; 4]);
             }
             Op::CancelStep => {
                 fmu.check(api::fmi2CancelStep(c), "fmi2CancelStep");
@@ -172,14 +182,14 @@ fn run(fmu: &mut Fmu, other: &mut Fmu, op: Op) {
             }
             Op::NullArrays(which, n) => null_arrays(fmu, which, n.max(1) as usize),
             Op::DoStep { when, h } => {
-                step(fmu, when.at(fmu.time().unwrap_or(0.0)), h.value());
+                step(fmu, when.at(fmu.time().unwrap_or(0.0)), h.value(), slopes);
             }
             Op::Steps { h, count, q } => {
                 let q = q.map(Num::value);
                 for _ in 0..count % 32 {
                     fmu.set_real(&[vr("q1"), vr("q2"), vr("q3"), vr("q4")], &q);
                     let now = fmu.time();
-                    if step(fmu, now.unwrap_or(0.0), h.value()) != vehicle_cargo::fmi::types::Status::Ok {
+                    if step(fmu, now.unwrap_or(0.0), h.value(), slopes) != vehicle_cargo::fmi::types::Status::Ok {
                         break;
                     }
                     fmu.assert_observations_finite("after a step");
@@ -190,7 +200,15 @@ fn run(fmu: &mut Fmu, other: &mut Fmu, op: Op) {
                 let orders: Vec<i32> = triples.iter().map(|t| t.1).collect();
                 let values: Vec<f64> = triples.iter().map(|t| t.2.value()).collect();
                 let s = api::fmi2SetRealInputDerivatives(c, vrs.as_ptr(), vrs.len(), orders.as_ptr(), values.as_ptr());
-                fmu.check(s, "fmi2SetRealInputDerivatives");
+                if fmu.check(s, "fmi2SetRealInputDerivatives") != vehicle_cargo::fmi::types::Status::Ok {
+                    *slopes = None;
+                } else if let Some(pending) = slopes {
+                    for (&r, value) in vrs.iter().zip(values) {
+                        if let Some(i) = ROAD.iter().position(|&q| vr(q) == r) {
+                            pending[i] = value;
+                        }
+                    }
+                }
             }
             Op::GetOutputDerivatives(pairs) => {
                 let vrs: Vec<u32> = pairs.iter().map(|t| t.0.get(VARIABLES.len())).collect();
@@ -224,6 +242,7 @@ fn run(fmu: &mut Fmu, other: &mut Fmu, op: Op) {
             Op::SetState(slot) => {
                 let state = fmu.states.get(slot as usize % 4.max(fmu.states.len())).copied().unwrap_or(ptr::null_mut());
                 fmu.check(api::fmi2SetFMUstate(c, state), "fmi2SetFMUstate");
+                *slopes = None;
             }
             Op::FreeState(slot) => {
                 if !fmu.states.is_empty() {
@@ -239,8 +258,11 @@ fn run(fmu: &mut Fmu, other: &mut Fmu, op: Op) {
             Op::Transfer { slot, damage, truncate, other: to_other } => {
                 let Some(&state) = fmu.states.get(slot as usize % fmu.states.len().max(1)) else { return };
                 let target: &Fmu = if to_other { &*other } else { &*fmu };
+                if !to_other {
+                    *slopes = None;
+                }
                 if fmu.transfer(state, &damage, truncate, target) {
-                    step(target, target.time().unwrap_or(0.0), 0.0025);
+                    step(target, target.time().unwrap_or(0.0), 0.0025, &mut None);
                 }
             }
             Op::Status { function, kind } => {
@@ -291,12 +313,39 @@ fn run(fmu: &mut Fmu, other: &mut Fmu, op: Op) {
     }
 }
 
-/// One fmi2DoStep; after a successful one every observed value must be finite.
-fn step(fmu: &Fmu, t: f64, h: f64) -> vehicle_cargo::fmi::types::Status {
-    let s = fmu.do_step(t, h);
-    if s == vehicle_cargo::fmi::types::Status::Ok {
+/// One fmi2DoStep; after a successful one every observed value must be finite, and the input
+/// ramps it took (the derivatives pending, when known) must have stayed in q1–q4's ranges. A
+/// step shorter than 1e-14 s (a master's rounding remainder) may be refused for its time, not
+/// as a step the integrator could not make. The pending derivatives are spent by the step.
+fn step(fmu: &Fmu, t: f64, h: f64, slopes: &mut Slopes) -> vehicle_cargo::fmi::types::Status {
+    use vehicle_cargo::fmi::types::Status::{Ok, Warning};
+    let road = ROAD.map(vr);
+    // Read only where a step may be taken (the time is known), so the read changes nothing.
+    let before = match (*slopes, fmu.time()) {
+        (Some(pending), Some(_)) => match fmu.get_real(&road) {
+            (Ok, q) => Some((pending, q)),
+            _ => None,
+        },
+        _ => None,
+    };
+    // SAFETY: a live component.
+    let s = unsafe { api::fmi2DoStep(fmu.c, t, h, 1) };
+    if s != Ok && h > 0.0 && h < 1e-14 {
+        let log = &fmu.sink.borrow().messages;
+        assert!(!log.iter().any(|m| m.1.contains("fell to")), "a step of {h} s at {t} s refused as fallen: {log:?}");
+    }
+    let s = fmu.check(s, "fmi2DoStep");
+    // Taken: OK, or Warning when the model left its range (docs/validity.md): a step either way.
+    let taken = s == Ok || s == Warning;
+    if taken {
+        for (i, (pending, q)) in before.iter().flat_map(|(p, q)| p.iter().zip(q)).enumerate() {
+            let (v, end) = (&VARIABLES[road[i] as usize], q + pending * h);
+            let (lo, hi) = (v.min.unwrap_or(f64::NEG_INFINITY), v.max.unwrap_or(f64::INFINITY));
+            assert!((lo..=hi).contains(&end), "{} ramped from {q} to {end} over a step of {h} s, accepted", v.name);
+        }
         fmu.assert_observations_finite(&format!("after fmi2DoStep({t}, {h})"));
     }
+    *slopes = taken.then_some([0.0; 4]).or(*slopes);
     s
 }
 

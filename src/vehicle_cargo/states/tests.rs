@@ -2,7 +2,7 @@
 //! model's structure, derivatives are the rates a step takes, states round-trip.
 
 use super::*;
-use crate::fmi::{Causality, Model, Running, Values};
+use crate::fmi::{Causality, Model, Running, Values, Variable};
 use crate::model::{Integrator, ModelType, Params, Suspension};
 use crate::vehicle_cargo::variables::VARIABLES;
 use crate::vehicle_cargo::{Configuration, ROAD_VELOCITIES};
@@ -74,8 +74,13 @@ fn structure(unknown: u32, runs: &mut [Run]) -> Vec<&'static str> {
 fn declared_dependencies_are_the_models_structure() {
     let mut wrong = Vec::new();
     let mut runs = [run(Suspension::Air), run(Suspension::Leaf), nonlinear_run(1.0), nonlinear_run(-1.0)];
-    for v in
-        VARIABLES.iter().filter(|v| v.causality == Causality::Output || STATES.iter().any(|s| s.derivative == v.vr))
+    // out_of_range is piecewise constant: its Jacobian row is zero wherever it exists, while it
+    // depends on what its conditions read (the XML lists that); no Jacobian can check it.
+    let checked = |v: &&Variable| v.vr != vr::OUT_OF_RANGE;
+    for v in VARIABLES
+        .iter()
+        .filter(|v| v.causality == Causality::Output || STATES.iter().any(|s| s.derivative == v.vr))
+        .filter(checked)
     {
         let mut declared: Vec<&str> = v.dependencies.iter().map(|&d| VARIABLES[d as usize].name).collect();
         declared.sort_unstable();
