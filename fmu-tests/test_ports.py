@@ -110,8 +110,9 @@ def test_port_variables(variables):
 
 
 def test_model_structure_declares_the_wheel_loads_feedthrough(model_description, variables):
-    """wheel_load_i depends directly on q_i and q_i_vel of the inputs; every other output on no
-    input (the lists name the states too, never left out, which would mean all)."""
+    """wheel_load_i depends directly on q_i and q_i_vel of the inputs, out_of_range on all of them
+    (its tyre condition reads the wheel loads); every other output on no input (the lists name the
+    states too, never left out, which would mean all)."""
     structure = {u.variable.name: u for u in model_description.outputs}
     declared_outputs = {n for n, v in variables.items() if v.causality == "output"}
     assert set(structure) == declared_outputs
@@ -121,7 +122,9 @@ def test_model_structure_declares_the_wheel_loads_feedthrough(model_description,
         assert unknown.dependencies is not None, name
         deps = [v.name for v in unknown.dependencies if v.causality == "input"]
         expected = [feedthrough[name], feedthrough[name] + "_vel"] if name in feedthrough else []
-        assert deps == expected, (name, deps)
+        if name == "out_of_range":
+            expected = [q + rate for q in INPUTS for rate in ("", "_vel")]
+        assert sorted(deps) == sorted(expected), (name, deps)
     initial = {u.variable.name for u in model_description.initialUnknowns}
     assert set(rp.PORT_OUTPUT_NAMES + rp.STATIC_LOAD_NAMES) <= initial
 
