@@ -139,7 +139,9 @@ fuzz_target!(|input: Input| {
             let s = unsafe { api::fmi2DoStep(fmu.c, k as f64 * h, h, 1) };
             let log: Vec<String> = fmu.sink.borrow().messages.iter().map(|m| m.1.clone()).collect();
             let s = fmu.check(s, "fmi2DoStep");
-            if s != Status::Ok {
+            // Taken: OK, or the warning that the run left the model's range (docs/validity.md).
+            let left_its_range = s == Status::Warning && log.iter().any(|m| m.contains("leaves its range"));
+            if s != Status::Ok && !left_its_range {
                 // These refusals are right: errors for a parameter set so stiff that the adaptive
                 // integrator would need more than a million steps, or a motion of the nonlinear
                 // mode that a large rk4_step (stable at rest) cannot follow; a discard (the state

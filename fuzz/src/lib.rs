@@ -486,7 +486,8 @@ pub fn euler_step(calls: &MeCalls, nx: usize, t: &mut f64, h: f64) -> bool {
     }
     *t += h;
     x.iter_mut().zip(&dx).for_each(|(x, dx)| *x += h * dx);
-    (calls.set_states)(&x) == Status::Ok && (calls.completed)() == Status::Ok
+    // A completed step may warn that the model left its range (docs/validity.md): still taken.
+    (calls.set_states)(&x) == Status::Ok && matches!((calls.completed)(), Status::Ok | Status::Warning)
 }
 
 /// A time for a call that takes one: the FMU's own, an offset from it, or anything.
