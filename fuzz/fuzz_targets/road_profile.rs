@@ -369,7 +369,9 @@ impl Run {
 fn integers() -> Vec<(u32, f64, f64)> {
     VARIABLES
         .iter()
-        .filter(|v| v.causality == Causality::Parameter && matches!(v.value_type, ValueType::Integer | ValueType::Enumeration))
+        .filter(|v| {
+            v.causality == Causality::Parameter && matches!(v.value_type, ValueType::Integer | ValueType::Enumeration)
+        })
         .map(|v| (v.vr, v.min.unwrap(), v.max.unwrap()))
         .collect()
 }
