@@ -1,6 +1,7 @@
 //! FMI 3.0's state table, for Co-Simulation and Model Exchange in one: for every group of
-//! functions, the states in which it may be called (FMI 3.0, sections 3.2 and 4.2, for an FMU
-//! without event mode in Co-Simulation, clocks, structural parameters or intermediate update).
+//! functions, the states in which it may be called (FMI 3.0, sections 3.2 and 4.2, as the
+//! Modelica Reference FMUs' fmi3Functions.c encodes them, for an FMU without event mode in
+//! Co-Simulation, clocks, structural parameters or intermediate update).
 //! Configuration, Reconfiguration, Clock Activation and Intermediate Update Mode are never
 //! entered, and Co-Simulation's Step Mode is the core's [`StepComplete`].
 
@@ -11,8 +12,8 @@ pub struct Fmi3;
 
 /// FMI 3.0 has no stepFailed state.
 const ALL_BUT_FATAL: States = States::ALL_BUT_FATAL.without(States::of(&[StepFailed]));
-/// Where values can be read: everywhere after instantiation, the error state included (the
-/// host may want to see what went wrong).
+/// Where partial derivatives can be asked for: everywhere after instantiation, the error state
+/// included (the host may want to see what went wrong).
 const READABLE: States =
     States::of(&[InitializationMode, EventMode, ContinuousTimeMode, StepComplete, Terminated, Error]);
 
@@ -34,7 +35,9 @@ impl Standard for Fmi3 {
             Call::ExitInitializationMode => States::of(&[InitializationMode]),
             Call::EnterEventMode => States::of(&[ContinuousTimeMode]),
             Call::Terminate => States::of(&[EventMode, ContinuousTimeMode, StepComplete]),
-            Call::Get | Call::Derivatives => READABLE,
+            // FMI 3.0 (unlike 2.0) lets values be read in Instantiated too: the start values.
+            Call::Get => READABLE.and(States::of(&[Instantiated])),
+            Call::Derivatives => READABLE,
             // Which variables may be set in which state is the variable's business (inputs and
             // tunable parameters while running, continuous inputs alone in Continuous-Time Mode).
             Call::Set => States::of(&[Instantiated, InitializationMode, EventMode, ContinuousTimeMode, StepComplete]),
@@ -71,7 +74,8 @@ mod tests {
         assert!(!Call::SetTime.belongs_to(Interface::CoSimulation));
         assert!(allowed(Call::SetContinuousStates, ContinuousTimeMode));
         assert!(!allowed(Call::SetContinuousStates, EventMode));
-        assert!(!allowed(Call::Get, Instantiated));
+        assert!(allowed(Call::Get, Instantiated));
+        assert!(!allowed(Call::Derivatives, Instantiated));
         assert!(allowed(Call::Reset, Error) && !allowed(Call::Reset, Fatal));
         assert!(allowed(Call::FreeInstance, Fatal));
         assert!(!allowed(Call::Set, Terminated));

@@ -347,7 +347,10 @@ fn calls_out_of_phase_fail_and_only_reset_recovers() {
     let (status, _) = fmu.step(0.0, H);
     fmu.assert_refused(status, &["Error"]);
     fmu.reset();
-    fmu.assert_refused(fmu.get(&[vr("floor_acc_z")]).0, &["fmi3GetFloat64", "Instantiated"]);
+    // FMI 3.0 lets values be read in Instantiated (unlike 2.0): at rest, before any setting.
+    let (status, values) = fmu.get(&[vr("floor_acc_z")]);
+    assert_eq!((status, values.len()), (OK, 1));
+    assert!(values[0].is_finite(), "{values:?}");
     fmu.reset();
     // SAFETY: a live instance.
     unsafe {
