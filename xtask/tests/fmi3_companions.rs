@@ -359,8 +359,10 @@ fn calls_out_of_phase_are_refused_and_only_reset_recovers() {
         let status = fmu.step(0.0, H).0;
         fmu.assert_refused(status, &["fmi3DoStep", "illegal call sequence", "Instantiated"]);
         fmu.reset();
-        let status = fmu.get(&outs).0;
-        fmu.assert_refused(status, &["fmi3GetFloat64", "Instantiated"]);
+        // FMI 3.0 lets values be read in Instantiated (unlike 2.0).
+        let (status, values) = fmu.get(&outs);
+        assert_eq!((status, values.len()), (OK, outs.len()), "{:?}", c.observed);
+        assert!(values.iter().all(|v| v.is_finite()), "{:?}: {values:?}", c.observed);
         fmu.reset();
         // SAFETY: a live instance.
         unsafe {
