@@ -137,21 +137,7 @@ impl<'fmu> Engine<'fmu> {
         output_vrs.extend(monitored.iter().flatten());
         self.fresh()?;
         let (instance, roads) = (self.instance.as_mut().expect("made fresh"), &mut self.roads);
-        for (name, value) in &case.starts {
-            fmu.set_start(instance, name, *value)?;
-        }
-        let status = instance.setup_experiment(None, 0.0, None);
-        instance.check(status, "fmi2SetupExperiment")?;
-        let status = instance.enter_initialization_mode();
-        instance.check(status, "fmi2EnterInitializationMode")?;
-        let mut copied = Vec::new();
-        for (name, source) in &case.copies {
-            let mut value = [0.0];
-            let status = instance.get_real(&fmu.vrs(&[source])?, &mut value);
-            instance.check(status, format_args!("fmi2GetReal({source})"))?;
-            fmu.set_start(instance, name, crate::cosim::Value::Real(value[0]))?;
-            copied.push((name.clone(), value[0]));
-        }
+        let copied = enter_initialization(fmu, instance, case)?;
         let source = InputSource::new(&case.inputs, case.steps, case.step, roads, || {
             let mut axles = [0.0; 2];
             let status = instance.get_real(&fmu.vrs(&["L1", "L2"])?, &mut axles);
@@ -271,6 +257,32 @@ impl<'a> InputSource<'a> {
 }
 
 /// `values` as little-endian f64, one after the other.
+/// `case`'s start values set on `instance`, the experiment set up at t = 0 and initialization
+/// entered, then each copy's source read and set as its target's start: the copies made, by name.
+/// The time-domain run and the spectral engine's linearization start every case this way.
+pub(in crate::engine) fn enter_initialization(
+    fmu: &Fmu,
+    instance: &mut Instance,
+    case: &Case,
+) -> Result<Vec<(String, f64)>> {
+    for (name, value) in &case.starts {
+        fmu.set_start(instance, name, *value)?;
+    }
+    let status = instance.setup_experiment(None, 0.0, None);
+    instance.check(status, "fmi2SetupExperiment")?;
+    let status = instance.enter_initialization_mode();
+    instance.check(status, "fmi2EnterInitializationMode")?;
+    let mut copied = Vec::new();
+    for (name, source) in &case.copies {
+        let mut value = [0.0];
+        let status = instance.get_real(&fmu.vrs(&[source])?, &mut value);
+        instance.check(status, format_args!("fmi2GetReal({source})"))?;
+        fmu.set_start(instance, name, crate::cosim::Value::Real(value[0]))?;
+        copied.push((name.clone(), value[0]));
+    }
+    Ok(copied)
+}
+
 fn write_f64<'v>(path: &Path, values: impl Iterator<Item = &'v f64>) -> Result<()> {
     let mut file = std::io::BufWriter::new(fs::File::create(path)?);
     for value in values {

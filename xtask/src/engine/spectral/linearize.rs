@@ -7,7 +7,8 @@
 
 use nalgebra::DMatrix;
 
-use crate::cosim::{Fmu, Value};
+use crate::cosim::Fmu;
+use crate::engine::run::enter_initialization;
 use crate::engine::Case;
 use crate::host::Instance;
 use crate::Result;
@@ -79,21 +80,7 @@ pub fn linearize(fmu: &Fmu, case: &Case) -> Result<Point> {
         return Err(format!("{}: the model description lists no continuous states", case.id).into());
     }
     let mut me = fmu.instantiate_model_exchange("spectral")?;
-    for (name, value) in &case.starts {
-        fmu.set_start(&mut me, name, *value)?;
-    }
-    let status = me.setup_experiment(None, 0.0, None);
-    me.check(status, "fmi2SetupExperiment")?;
-    let status = me.enter_initialization_mode();
-    me.check(status, "fmi2EnterInitializationMode")?;
-    let mut copied = Vec::new();
-    for (name, source) in &case.copies {
-        let mut value = [0.0];
-        let status = me.get_real(&fmu.vrs(&[source])?, &mut value);
-        me.check(status, format_args!("fmi2GetReal({source})"))?;
-        fmu.set_start(&mut me, name, Value::Real(value[0]))?;
-        copied.push((name.clone(), value[0]));
-    }
+    let copied = enter_initialization(fmu, &mut me, case)?;
     let mut axles = [0.0; 2];
     let status = me.get_real(&fmu.vrs(&["L1", "L2"])?, &mut axles);
     me.check(status, "fmi2GetReal(L1, L2)")?;
