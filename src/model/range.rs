@@ -7,7 +7,7 @@
 use super::dof;
 use super::nonlinear::stops::EndStop;
 use super::params::{ModelType, Suspension};
-use super::sensors::cushion_margins;
+use super::sensors::{margins_over, static_cushion_compressions};
 use super::simulation::Simulation;
 use super::state_space::Inputs;
 
@@ -89,10 +89,38 @@ pub struct Monitor {
 #[derive(Clone, Debug)]
 struct Linear {
     static_loads: Inputs,
+    /// The cushions' static compressions (their margins at rest).
+    static_margins: [f64; 2],
     /// P10 the chambers run at, and whether there are any (air springs).
     p10: Option<f64>,
     /// The free travel of each corner (q1–q4 order) the parameters give the real truck.
     stops: [EndStop; 4],
+    /// Each corner's compression as the sum over the nonzero entries of its geometry row: the
+    /// compression the outputs give (to rounding) in a third of the dependent additions, as the
+    /// check runs every step.
+    compressions: [Taps; 4],
+}
+
+/// The nonzero entries (state index, coefficient) of a row over the displacements, in order.
+#[derive(Clone, Copy, Debug)]
+struct Taps {
+    entries: [(usize, f64); dof::N],
+    len: usize,
+}
+
+impl Taps {
+    fn of(row: &[f64]) -> Self {
+        let mut taps = Taps { entries: [(0, 0.0); dof::N], len: 0 };
+        for (i, &c) in row.iter().enumerate().filter(|(_, c)| **c != 0.0) {
+            taps.entries[taps.len] = (i, c);
+            taps.len += 1;
+        }
+        taps
+    }
+
+    fn apply(&self, x: &[f64]) -> f64 {
+        self.entries[..self.len].iter().map(|&(i, c)| c * x[i]).sum()
+    }
 }
 
 impl Monitor {
@@ -104,37 +132,32 @@ impl Monitor {
             static_loads: sim.static_wheel_loads().unwrap_or_else(Inputs::zeros),
             p10: (p.rear_suspension == Suspension::Air).then(|| p.p10_used()),
             stops: [front, front, rear, rear],
+            static_margins: static_cushion_compressions(p),
+            compressions: sim.state_space().geometry.map(|row| Taps::of(row.as_slice())),
         });
         Monitor { linear, reported: 0 }
     }
 
     /// The failing conditions at the current point (inputs q moving at q_rate), as a bit set: 0
-    /// while the mode holds.
+    /// while the mode holds. Every step asks, so each condition is a branch-free fold over
+    /// values computed once in [`Monitor::new`].
     pub fn code(&self, sim: &Simulation, q: &Inputs, q_rate: &Inputs) -> u32 {
-        let x = sim.state();
-        let mut code = 0;
-        if ANGLES.iter().any(|&(i, _)| x[i].abs() >= LARGE_ANGLE) {
-            code |= Condition::LargeAngle.bit();
-        }
+        let x = &sim.state().as_slice()[..dof::N];
+        let bit = |failed: bool, condition: Condition| if failed { condition.bit() } else { 0 };
+        let large = ANGLES.iter().fold(false, |any, &(i, _)| any | (x[i].abs() >= LARGE_ANGLE));
+        let mut code = bit(large, Condition::LargeAngle);
         let Some(linear) = &self.linear else { return code };
-        if cushion_margins(sim.params(), x).iter().any(|&m| m <= 0.0) {
-            code |= Condition::CushionLiftOff.bit();
-        }
-        let loads = sim.wheel_loads(q, q_rate);
-        if (0..4).any(|w| linear.static_loads[w] + loads[w] <= 0.0) {
-            code |= Condition::TyreLiftOff.bit();
-        }
+        let margins = margins_over(sim.params(), linear.static_margins, sim.state());
+        code |= bit(margins[0] <= 0.0 || margins[1] <= 0.0, Condition::CushionLiftOff);
+        let loads = linear.static_loads + sim.wheel_loads(q, q_rate);
+        code |= bit(loads.iter().fold(false, |any, &load| any | (load <= 0.0)), Condition::TyreLiftOff);
         if let Some(p10) = linear.p10 {
             let far = |p: f64| (p - p10).abs() >= PRESSURE_BAND * p10;
-            if sim.pressures().iter().any(|&(p1, p2)| far(p1) || far(p2)) {
-                code |= Condition::PressureFar.bit();
-            }
+            let pressures = sim.pressures();
+            code |= bit(pressures.iter().fold(false, |any, &(p1, p2)| any | far(p1) | far(p2)), Condition::PressureFar);
         }
-        let h = sim.compressions();
-        if (0..4).any(|w| linear.stops[w].penetration(h[w]) != 0.0) {
-            code |= Condition::EndStop.bit();
-        }
-        code
+        let past = |w: usize| linear.stops[w].penetration(linear.compressions[w].apply(x)) != 0.0;
+        code | bit(past(0) | past(1) | past(2) | past(3), Condition::EndStop)
     }
 
     /// What to tell the user at the current point: each failing condition not reported before,
@@ -161,7 +184,7 @@ impl Monitor {
                 )
             }
             Condition::CushionLiftOff => {
-                let margins = cushion_margins(sim.params(), x);
+                let margins = sim.cushion_margins();
                 let k = if margins[0] <= margins[1] { 0 } else { 1 };
                 format!(
                     "a cushion lifts off: {} = {:.2} mm (a corner of the {} cargo layer is off its cushion, which the linear cushion holds by pulling)",

@@ -17,7 +17,12 @@ pub fn static_cushion_compressions(p: &Params) -> [f64; 2] {
 /// static compression plus the dynamic one, lower surface minus upper surface at (ξ, η) ∈
 /// {±a}×{±b} about the cargo's centre of mass. Below zero a corner has lifted off.
 pub fn cushion_margins(p: &Params, x: &DVector<f64>) -> [f64; 2] {
-    let statics = static_cushion_compressions(p);
+    margins_over(p, static_cushion_compressions(p), x)
+}
+
+/// The margins over the static compressions `statics`, for a caller that checks them every
+/// step and computes the statics once.
+pub fn margins_over(p: &Params, statics: [f64; 2], x: &DVector<f64>) -> [f64; 2] {
     let lowest = lowest_corners(p, x);
     std::array::from_fn(|k| statics[k] + compression(p, x, k, lowest[k]))
 }

@@ -123,3 +123,28 @@ fn each_condition_is_reported_once() {
     let news = monitor.news(&sim, &Inputs::zeros(), &Inputs::zeros());
     assert!(news.len() == 1 && news[0].contains("p1_rl = 1070 kPa"), "{news:?}");
 }
+
+/// The monitor's compressions (the nonzero taps of each geometry row) are the outputs' h_* to
+/// rounding, in a state that moves every displacement.
+#[test]
+fn the_checked_compressions_are_the_outputs() {
+    let sim = linear();
+    let mut x = sim.state().clone();
+    for i in 0..dof::N {
+        x[i] = 1e-3 * (i as f64 + 1.0) * if i % 2 == 0 { 1.0 } else { -1.0 };
+    }
+    let mut sim = sim;
+    sim.set_state(x.as_slice()).unwrap();
+    let monitor = Monitor::new(&sim);
+    let taps = &monitor.linear.as_ref().unwrap().compressions;
+    let outputs = sim.compressions();
+    for w in 0..4 {
+        let checked = taps[w].apply(&x.as_slice()[..dof::N]);
+        assert!(
+            (checked - outputs[w]).abs() <= 4.0 * f64::EPSILON * outputs[w].abs(),
+            "corner {w}: {checked} vs {}",
+            outputs[w]
+        );
+        assert!(taps[w].len < dof::N, "corner {w}: the row has zeros to skip");
+    }
+}
