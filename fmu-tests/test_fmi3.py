@@ -174,7 +174,7 @@ def test_fmi3_description_declares_the_fmi2_states_and_nominals(md3, model_descr
     states3 = [(d.variable.name, d.variable.derivative.name) for d in md3.derivatives]
     assert states3 == states2 and len(states3) == 44
     nominals = {d.variable.derivative.name: float(d.variable.derivative.nominal) for d in md3.derivatives}
-    assert nominals["p1_rl"] == 1e5 and nominals["body_z"] == 1e-2
+    assert nominals["p1_rl"] == 1e5 and nominals["body_z"] == 1e-3
 
 
 @pytest.mark.parametrize("solver", SOLVERS)

@@ -158,7 +158,7 @@ def test_the_archive_offers_model_exchange_beside_co_simulation(model_descriptio
     states = [d.variable.derivative for d in model_description.derivatives]
     assert len(states) == 44
     nominals = {v.name: float(v.nominal) for v in states}
-    assert nominals["p1_rl"] == 1e5 and nominals["body_z"] == 1e-2 and nominals["T2_rr"] == 300, nominals
+    assert nominals["p1_rl"] == 1e5 and nominals["body_z"] == 1e-3 and nominals["T2_rr"] == 300, nominals
 
 
 @RF

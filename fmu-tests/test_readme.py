@@ -77,14 +77,14 @@ def model_exchange(co_simulation, monkeypatch, code, rows=4001):
 def test_the_model_exchange_recipe_runs_verbatim_and_reproduces_co_simulation(co_simulation, monkeypatch):
     worst, printed = model_exchange(co_simulation, monkeypatch, readme_block("Model Exchange from fmpy"))
     assert len(re.findall(r"differs from Co-Simulation by (\S+) of its peak", printed)) == 2, printed
-    assert worst < 1e-6   # measured 6.9e-8 (2026-12-24)
+    assert worst < 1e-6   # measured 2.0e-8 (2026-12-24, nominals 1e-3 m and 1e-2 m/s)
 
 
-# At rtol 1e-9 the agreement is about 1e-6 of each peak (1.06e-6 measured over the recipe's 10 s,
-# 2026-12-24): CVode's error at that tolerance (it scales with it). 2 s keep the variants quick.
+# The goal: 1e-6 of each peak at rtol 1e-9 and 1e-10 on both standards (measured over the
+# recipe's 10 s, 2026-12-24: 4.4e-7 and 2.0e-8 on each archive). 2 s keep the variants quick.
 @pytest.mark.parametrize("archive, tolerance, bound", [
-    ("fmu", "1e-9", 2e-6),
-    ("fmu3", "1e-9", 2e-6),
+    ("fmu", "1e-9", 1e-6),
+    ("fmu3", "1e-9", 1e-6),
     ("fmu3", "1e-10", 1e-6),
 ])
 def test_the_model_exchange_recipe_holds_on_both_standards_and_tolerances(co_simulation, monkeypatch, archive, tolerance, bound):

@@ -590,128 +590,128 @@
   </ScalarVariable>
   <ScalarVariable name="wheel_fl_z" valueReference="104" causality="local" variability="continuous" initial="calculated"
       description="Vertical displacement of the front-left wheel from static equilibrium">
-    <Real unit="m" nominal="0.01"/>
+    <Real unit="m" nominal="1e-3"/>
   </ScalarVariable>
   <ScalarVariable name="wheel_fr_z" valueReference="105" causality="local" variability="continuous" initial="calculated"
       description="Vertical displacement of the front-right wheel from static equilibrium">
-    <Real unit="m" nominal="0.01"/>
+    <Real unit="m" nominal="1e-3"/>
   </ScalarVariable>
   <ScalarVariable name="wheel_rl_z" valueReference="106" causality="local" variability="continuous" initial="calculated"
       description="Vertical displacement of the rear-left wheel from static equilibrium">
-    <Real unit="m" nominal="0.01"/>
+    <Real unit="m" nominal="1e-3"/>
   </ScalarVariable>
   <ScalarVariable name="wheel_rr_z" valueReference="107" causality="local" variability="continuous" initial="calculated"
       description="Vertical displacement of the rear-right wheel from static equilibrium">
-    <Real unit="m" nominal="0.01"/>
+    <Real unit="m" nominal="1e-3"/>
   </ScalarVariable>
   <ScalarVariable name="seat_z" valueReference="108" causality="local" variability="continuous" initial="calculated"
       description="Vertical displacement of the seat from static equilibrium">
-    <Real unit="m" nominal="0.01"/>
+    <Real unit="m" nominal="1e-3"/>
   </ScalarVariable>
   <ScalarVariable name="body_z" valueReference="109" causality="local" variability="continuous" initial="calculated"
       description="Vertical displacement of the body (floor) from static equilibrium">
-    <Real unit="m" nominal="0.01"/>
+    <Real unit="m" nominal="1e-3"/>
   </ScalarVariable>
   <ScalarVariable name="body_pitch" valueReference="110" causality="local" variability="continuous" initial="calculated"
       description="Pitch angle (positive nose-down) of the body (floor) from static equilibrium">
-    <Real unit="rad" displayUnit="deg" nominal="0.01"/>
+    <Real unit="rad" displayUnit="deg" nominal="1e-3"/>
   </ScalarVariable>
   <ScalarVariable name="body_roll" valueReference="111" causality="local" variability="continuous" initial="calculated"
       description="Roll angle (positive left side up) of the body (floor) from static equilibrium">
-    <Real unit="rad" displayUnit="deg" nominal="0.01"/>
+    <Real unit="rad" displayUnit="deg" nominal="1e-3"/>
   </ScalarVariable>
   <ScalarVariable name="cargo1_z" valueReference="112" causality="local" variability="continuous" initial="calculated"
       description="Vertical displacement of the lower cargo layer from static equilibrium">
-    <Real unit="m" nominal="0.01"/>
+    <Real unit="m" nominal="1e-3"/>
   </ScalarVariable>
   <ScalarVariable name="cargo1_pitch" valueReference="113" causality="local" variability="continuous" initial="calculated"
       description="Pitch angle (positive nose-down) of the lower cargo layer from static equilibrium">
-    <Real unit="rad" displayUnit="deg" nominal="0.01"/>
+    <Real unit="rad" displayUnit="deg" nominal="1e-3"/>
   </ScalarVariable>
   <ScalarVariable name="cargo1_roll" valueReference="114" causality="local" variability="continuous" initial="calculated"
       description="Roll angle (positive left side up) of the lower cargo layer from static equilibrium">
-    <Real unit="rad" displayUnit="deg" nominal="0.01"/>
+    <Real unit="rad" displayUnit="deg" nominal="1e-3"/>
   </ScalarVariable>
   <ScalarVariable name="cargo2_z" valueReference="115" causality="local" variability="continuous" initial="calculated"
       description="Vertical displacement of the upper cargo layer from static equilibrium">
-    <Real unit="m" nominal="0.01"/>
+    <Real unit="m" nominal="1e-3"/>
   </ScalarVariable>
   <ScalarVariable name="cargo2_pitch" valueReference="116" causality="local" variability="continuous" initial="calculated"
       description="Pitch angle (positive nose-down) of the upper cargo layer from static equilibrium">
-    <Real unit="rad" displayUnit="deg" nominal="0.01"/>
+    <Real unit="rad" displayUnit="deg" nominal="1e-3"/>
   </ScalarVariable>
   <ScalarVariable name="cargo2_roll" valueReference="117" causality="local" variability="continuous" initial="calculated"
       description="Roll angle (positive left side up) of the upper cargo layer from static equilibrium">
-    <Real unit="rad" displayUnit="deg" nominal="0.01"/>
+    <Real unit="rad" displayUnit="deg" nominal="1e-3"/>
   </ScalarVariable>
   <ScalarVariable name="wheel_fl_z_vel" valueReference="118" causality="local" variability="continuous" initial="calculated"
       description="Vertical velocity of the front-left wheel">
-    <Real unit="m/s" nominal="0.1" derivative="wheel_fl_z"/>
+    <Real unit="m/s" nominal="1e-2" derivative="wheel_fl_z"/>
     <Annotations><Tool name="directDependencies"><Knowns names="wheel_fl_z_vel"/></Tool></Annotations>
   </ScalarVariable>
   <ScalarVariable name="wheel_fr_z_vel" valueReference="119" causality="local" variability="continuous" initial="calculated"
       description="Vertical velocity of the front-right wheel">
-    <Real unit="m/s" nominal="0.1" derivative="wheel_fr_z"/>
+    <Real unit="m/s" nominal="1e-2" derivative="wheel_fr_z"/>
     <Annotations><Tool name="directDependencies"><Knowns names="wheel_fr_z_vel"/></Tool></Annotations>
   </ScalarVariable>
   <ScalarVariable name="wheel_rl_z_vel" valueReference="120" causality="local" variability="continuous" initial="calculated"
       description="Vertical velocity of the rear-left wheel">
-    <Real unit="m/s" nominal="0.1" derivative="wheel_rl_z"/>
+    <Real unit="m/s" nominal="1e-2" derivative="wheel_rl_z"/>
     <Annotations><Tool name="directDependencies"><Knowns names="wheel_rl_z_vel"/></Tool></Annotations>
   </ScalarVariable>
   <ScalarVariable name="wheel_rr_z_vel" valueReference="121" causality="local" variability="continuous" initial="calculated"
       description="Vertical velocity of the rear-right wheel">
-    <Real unit="m/s" nominal="0.1" derivative="wheel_rr_z"/>
+    <Real unit="m/s" nominal="1e-2" derivative="wheel_rr_z"/>
     <Annotations><Tool name="directDependencies"><Knowns names="wheel_rr_z_vel"/></Tool></Annotations>
   </ScalarVariable>
   <ScalarVariable name="seat_z_vel" valueReference="122" causality="local" variability="continuous" initial="calculated"
       description="Vertical velocity of the seat">
-    <Real unit="m/s" nominal="0.1" derivative="seat_z"/>
+    <Real unit="m/s" nominal="1e-2" derivative="seat_z"/>
     <Annotations><Tool name="directDependencies"><Knowns names="seat_z_vel"/></Tool></Annotations>
   </ScalarVariable>
   <ScalarVariable name="body_z_vel" valueReference="123" causality="local" variability="continuous" initial="calculated"
       description="Vertical velocity of the body (floor)">
-    <Real unit="m/s" nominal="0.1" derivative="body_z"/>
+    <Real unit="m/s" nominal="1e-2" derivative="body_z"/>
     <Annotations><Tool name="directDependencies"><Knowns names="body_z_vel"/></Tool></Annotations>
   </ScalarVariable>
   <ScalarVariable name="body_pitch_vel" valueReference="124" causality="local" variability="continuous" initial="calculated"
       description="Pitch rate (positive nose-down) of the body (floor)">
-    <Real unit="rad/s" displayUnit="deg/s" nominal="0.1" derivative="body_pitch"/>
+    <Real unit="rad/s" displayUnit="deg/s" nominal="1e-2" derivative="body_pitch"/>
     <Annotations><Tool name="directDependencies"><Knowns names="body_pitch_vel"/></Tool></Annotations>
   </ScalarVariable>
   <ScalarVariable name="body_roll_vel" valueReference="125" causality="local" variability="continuous" initial="calculated"
       description="Roll rate (positive left side up) of the body (floor)">
-    <Real unit="rad/s" displayUnit="deg/s" nominal="0.1" derivative="body_roll"/>
+    <Real unit="rad/s" displayUnit="deg/s" nominal="1e-2" derivative="body_roll"/>
     <Annotations><Tool name="directDependencies"><Knowns names="body_roll_vel"/></Tool></Annotations>
   </ScalarVariable>
   <ScalarVariable name="cargo1_z_vel" valueReference="126" causality="local" variability="continuous" initial="calculated"
       description="Vertical velocity of the lower cargo layer">
-    <Real unit="m/s" nominal="0.1" derivative="cargo1_z"/>
+    <Real unit="m/s" nominal="1e-2" derivative="cargo1_z"/>
     <Annotations><Tool name="directDependencies"><Knowns names="cargo1_z_vel"/></Tool></Annotations>
   </ScalarVariable>
   <ScalarVariable name="cargo1_pitch_vel" valueReference="127" causality="local" variability="continuous" initial="calculated"
       description="Pitch rate (positive nose-down) of the lower cargo layer">
-    <Real unit="rad/s" displayUnit="deg/s" nominal="0.1" derivative="cargo1_pitch"/>
+    <Real unit="rad/s" displayUnit="deg/s" nominal="1e-2" derivative="cargo1_pitch"/>
     <Annotations><Tool name="directDependencies"><Knowns names="cargo1_pitch_vel"/></Tool></Annotations>
   </ScalarVariable>
   <ScalarVariable name="cargo1_roll_vel" valueReference="128" causality="local" variability="continuous" initial="calculated"
       description="Roll rate (positive left side up) of the lower cargo layer">
-    <Real unit="rad/s" displayUnit="deg/s" nominal="0.1" derivative="cargo1_roll"/>
+    <Real unit="rad/s" displayUnit="deg/s" nominal="1e-2" derivative="cargo1_roll"/>
     <Annotations><Tool name="directDependencies"><Knowns names="cargo1_roll_vel"/></Tool></Annotations>
   </ScalarVariable>
   <ScalarVariable name="cargo2_z_vel" valueReference="129" causality="local" variability="continuous" initial="calculated"
       description="Vertical velocity of the upper cargo layer">
-    <Real unit="m/s" nominal="0.1" derivative="cargo2_z"/>
+    <Real unit="m/s" nominal="1e-2" derivative="cargo2_z"/>
     <Annotations><Tool name="directDependencies"><Knowns names="cargo2_z_vel"/></Tool></Annotations>
   </ScalarVariable>
   <ScalarVariable name="cargo2_pitch_vel" valueReference="130" causality="local" variability="continuous" initial="calculated"
       description="Pitch rate (positive nose-down) of the upper cargo layer">
-    <Real unit="rad/s" displayUnit="deg/s" nominal="0.1" derivative="cargo2_pitch"/>
+    <Real unit="rad/s" displayUnit="deg/s" nominal="1e-2" derivative="cargo2_pitch"/>
     <Annotations><Tool name="directDependencies"><Knowns names="cargo2_pitch_vel"/></Tool></Annotations>
   </ScalarVariable>
   <ScalarVariable name="cargo2_roll_vel" valueReference="131" causality="local" variability="continuous" initial="calculated"
       description="Roll rate (positive left side up) of the upper cargo layer">
-    <Real unit="rad/s" displayUnit="deg/s" nominal="0.1" derivative="cargo2_roll"/>
+    <Real unit="rad/s" displayUnit="deg/s" nominal="1e-2" derivative="cargo2_roll"/>
     <Annotations><Tool name="directDependencies"><Knowns names="cargo2_roll_vel"/></Tool></Annotations>
   </ScalarVariable>
   <ScalarVariable name="q1_vel" valueReference="132" causality="input" variability="continuous"

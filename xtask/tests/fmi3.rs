@@ -546,7 +546,7 @@ fn model_exchange_derivatives_equal_fmi2_model_exchange_bit_for_bit() {
     assert_eq!(unsafe { (a.get_number_of_continuous_states)(fmu.i, &mut count) }, OK);
     assert_eq!(count, n);
     let (status, nominals) = fmu.states(a.get_nominals_of_continuous_states);
-    assert_eq!((status, nominals[state("p1_rl")], nominals[state("body_z")]), (OK, 1e5, 1e-2));
+    assert_eq!((status, nominals[state("p1_rl")], nominals[state("body_z")]), (OK, 1e5, 1e-3));
     // Move the states and inputs off equilibrium, the same way in an FMI 2.0 ME component.
     x[state("body_z_vel")] = 0.1;
     x[state("p2_rr")] += 2e3;

@@ -18,7 +18,7 @@ pub(super) fn state_index(vr: u32) -> Option<usize> {
 impl Run {
     /// J·dv for `seeds` (state, dv) at the current point. The difference moves no state by
     /// more than NONLINEAR_PROBE of its nominal value (the pressures' is some 1e5 Pa, a
-    /// position's 1e-2 m), so that its rounding is that of the values, not of the units.
+    /// position's 1e-3 m), so that its rounding is that of the values, not of the units.
     pub(super) fn state_response(&mut self, unknowns: &[u32], seeds: &[(usize, f64)]) -> ModelResult<Vec<f64>> {
         self.sync_valves()?;
         let mut seed = Point::origin();
