@@ -24,7 +24,7 @@ import pytest
 from studies import sweep
 from studies.engine import ENGINE_ENV, Case, Engine, Road, read_f64
 from studies.sweep.main import main as sweep_main
-from studies.sweep.metrics import STANDARD_GRAVITY, run_metrics
+from studies.sweep.metrics import STANDARD_GRAVITY, find_peaks, run_metrics
 
 HERE = pathlib.Path(__file__).resolve().parent
 OUTPUTS = ["floor_acc_z", "cargo1_acc_z", "cargo2_acc_z", "cargo2_acc_pitch"]
@@ -73,6 +73,29 @@ def crate_road(fmu_path, directory, r, n, h):
     finally:
         engine.close()
     return read_f64(path, 4)
+
+
+@pytest.mark.parametrize("spectral", [False, True])
+def test_the_engines_psd_peaks_are_scipys_on_its_own_curve(fmu_path, tmp_path, spectral):
+    """The engine answers `psd_peaks` with the peaks (signal::peaks) instead of the curve: asked
+    for both, its peaks are exactly scipy's find_peaks on the curve it sends, in the time domain
+    (Welch) and in the spectral engine (the exact PSD on its grid), and at least one is found."""
+    unzipped = tmp_path / "unzipped"
+    fmpy.extract(str(fmu_path), str(unzipped))
+    engine = Engine(unzipped)
+    outputs = ["floor_acc_z", "cargo2_acc_z", "cargo2_acc_pitch"]
+    try:
+        answer = engine.run(Case(id="peaks", step=0.0025, steps=24000, skip=400, outputs=outputs,
+                                 inputs=Road("C", 3, 20.0, 0.0), psd=outputs, segment=1024, keep_psd=True,
+                                 peaks=(0.5, 30.0, 0.05), spectral=spectral))
+    finally:
+        engine.close()
+    for o in outputs:
+        got = answer["outputs"][o]
+        curve = got["psd"]
+        expected = find_peaks(np.asarray(curve["frequency_hz"]), np.asarray(curve["density"]), (0.5, 30.0), 0.05)
+        assert [tuple(p) for p in got["peaks"]] == expected, o
+        assert expected, f"{o}: no peak to compare"
 
 
 def assert_metrics_close(got, expected, where):

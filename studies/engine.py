@@ -91,6 +91,7 @@ class Case:
     psd: Sequence[str] = ()
     segment: int = 4096
     keep_psd: bool = False
+    peaks: tuple[float, float, float] | None = None  # (lo, hi, share): the PSDs' prominent peaks
     bands: Sequence[tuple[float, float]] = ()
     comfort: Sequence[str] = ()
     write_inputs: str | None = None
@@ -116,6 +117,8 @@ class Case:
             lines.append(f"psd {self.segment} " + " ".join(self.psd))
         if self.keep_psd:
             lines.append("keep-psd")
+        if self.peaks is not None:
+            lines.append("peaks " + " ".join(repr(float(v)) for v in self.peaks))
         lines += [f"band {float(lo)!r} {float(hi)!r}" for lo, hi in self.bands]
         if self.comfort:
             lines.append("comfort " + " ".join(self.comfort))

@@ -5,6 +5,7 @@
 
 pub mod comfort;
 pub mod fft;
+pub mod peaks;
 pub mod profile;
 pub mod stats;
 pub mod welch;

@@ -4,7 +4,7 @@ Column names are `<metric>.<output>` (docs/sweeps.md, "Metrics"): rms, ms, peak,
 and psd_peak<i>, grms (in g) and band_rms over a band, awz and vdv (ISO 2631-1), lift_off (the
 fraction of time below zero), out_of_range (the share of time the FMU's mode does not hold: any
 condition, then each; the native engine only), E_rms and E_ms against the baseline run. The native engine
-computes them (`native_metrics` only maps its answer to columns and finds the PSD's peaks);
+computes them (`native_metrics` only maps its answer to columns);
 `run_metrics` computes the ones the fmpy cross-check compares from a time series.
 """
 import numpy as np
@@ -19,7 +19,8 @@ def find_peaks(f, psd, band, prominence):
 
     A peak is a local maximum whose prominence is at least `prominence` times the curve's
     maximum in the band (the criterion of the paper study, study/analysis.py), so that ripple
-    of a few percent does not count.
+    of a few percent does not count. The engine finds them by the same rules (signal::peaks)
+    and answers with them instead of the curve; this is the fmpy path's.
     """
     inside = (f >= band[0]) & (f <= band[1])
     fb, pb = f[inside], psd[inside]
@@ -30,14 +31,16 @@ def find_peaks(f, psd, band, prominence):
 
 
 def engine_request(metrics):
-    """What the engine computes for `metrics`: {psd, segment, keep_psd, bands, comfort} of a
-    studies.engine.Case."""
+    """What the engine computes for `metrics`: {psd, segment, keep_psd, peaks, bands, comfort} of
+    a studies.engine.Case. The curve itself travels only for the `psd` export; `psd_peaks` asks
+    the engine for the peaks."""
     spectral = [metrics[k] for k in ("psd_peaks", "grms", "band_rms", "psd") if k in metrics]
     psd = list(dict.fromkeys(o for m in spectral for o in m["outputs"]))
     bands = list(dict.fromkeys(tuple(metrics[k]["band"]) for k in ("grms", "band_rms") if k in metrics))
     comfort = list(dict.fromkeys(metrics.get("awz", []) + metrics.get("vdv", [])))
-    return {"psd": psd, "segment": spectral[0]["nperseg"] if spectral else 4096,
-            "keep_psd": "psd_peaks" in metrics or "psd" in metrics, "bands": bands, "comfort": comfort}
+    peaks = metrics.get("psd_peaks")
+    return {"psd": psd, "segment": spectral[0]["nperseg"] if spectral else 4096, "keep_psd": "psd" in metrics,
+            "peaks": (*peaks["band"], peaks["prominence"]) if peaks else None, "bands": bands, "comfort": comfort}
 
 
 def native_metrics(answer, metrics):
@@ -50,10 +53,7 @@ def native_metrics(answer, metrics):
     psd = metrics.get("psd_peaks")
     if psd:
         for o in psd["outputs"]:
-            spectrum = got[o]["psd"]
-            peaks = find_peaks(np.asarray(spectrum["frequency_hz"]), np.asarray(spectrum["density"]), psd["band"],
-                               psd["prominence"])
-            _peak_columns(out, o, peaks, psd["count"])
+            _peak_columns(out, o, [tuple(peak) for peak in got[o]["peaks"]], psd["count"])
     for kind, scale in (("grms", 1.0 / STANDARD_GRAVITY), ("band_rms", 1.0)):
         if kind in metrics:
             band = metrics[kind]["band"]

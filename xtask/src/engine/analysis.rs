@@ -10,12 +10,23 @@ pub struct Analysis {
     /// segment.
     pub psd: Vec<usize>,
     pub segment: usize,
-    /// Keep the PSD's density in the outcome (else only its band figures).
+    /// Keep the PSD's density in the outcome (else only its band figures and peaks).
     pub keep_psd: bool,
+    /// The prominent peaks of every PSD output in a band (signal::peaks): what the sweeps'
+    /// `psd_peaks` reads, answered without shipping the curve.
+    pub peaks: Option<PeakSearch>,
     /// `(lo, hi)` Hz: the band RMS of every PSD output over each.
     pub bands: Vec<(f64, f64)>,
     /// Outputs that are Wk-weighted accelerations (e.g. seat_acc_z_Wk): awz, VDV, crest factor.
     pub comfort: Vec<usize>,
+}
+
+/// Where and how prominent a PSD's peaks must be: `band` (lo, hi) Hz, `share` of the band's
+/// maximum.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PeakSearch {
+    pub band: (f64, f64),
+    pub share: f64,
 }
 
 /// The reductions of one output over the samples after the warm-up.
@@ -30,6 +41,8 @@ pub struct OutputMetrics {
     pub spectrum: Option<signal::welch::Spectrum>,
     /// `(lo, hi, band RMS in the output's unit)` per asked band (with a PSD).
     pub bands: Vec<(f64, f64, f64)>,
+    /// `(frequency, density)` of the PSD's prominent peaks, lowest first (when asked for).
+    pub peaks: Option<Vec<(f64, f64)>>,
     pub comfort: Option<signal::comfort::Comfort>,
 }
 
@@ -50,9 +63,7 @@ impl Analysis {
                     ..OutputMetrics::default()
                 };
                 if self.psd.contains(&o) && !x.is_empty() {
-                    let spectrum = signal::welch::psd(x, dt, self.segment.min(x.len()));
-                    metrics.bands = self.bands.iter().map(|&(lo, hi)| (lo, hi, spectrum.band_rms(lo, hi))).collect();
-                    metrics.spectrum = self.keep_psd.then_some(spectrum);
+                    self.read_spectrum(signal::welch::psd(x, dt, self.segment.min(x.len())), &mut metrics);
                 }
                 if self.comfort.contains(&o) && !x.is_empty() {
                     metrics.comfort = Some(signal::comfort::Comfort::of_weighted(x, dt));
@@ -60,5 +71,15 @@ impl Analysis {
                 metrics
             })
             .collect()
+    }
+
+    /// The figures asked of an output's PSD, `spectrum`, into `metrics`: its band RMS, its
+    /// peaks, and the curve itself if it is to be kept.
+    pub fn read_spectrum(&self, spectrum: signal::Spectrum, metrics: &mut OutputMetrics) {
+        metrics.bands = self.bands.iter().map(|&(lo, hi)| (lo, hi, spectrum.band_rms(lo, hi))).collect();
+        metrics.peaks = self.peaks.map(|search| {
+            signal::peaks::prominent(&spectrum.frequency_hz, &spectrum.density, search.band, search.share)
+        });
+        metrics.spectrum = self.keep_psd.then_some(spectrum);
     }
 }

@@ -6,6 +6,7 @@
 use std::fs;
 use std::path::PathBuf;
 
+use super::analysis::PeakSearch;
 use super::{surface, Case, Inputs, Outcome, RoadCase, Value};
 
 /// A case whose lines were refused: its id (if it had one before the bad line) and why.
@@ -103,6 +104,13 @@ fn apply(case: &mut Case, keyword: &str, args: &[&str]) -> Result<(), String> {
             case.analysis.psd = output_indices(case, names)?;
         }
         ("keep-psd", []) => case.analysis.keep_psd = true,
+        ("peaks", [lo, hi, share]) => {
+            let (lo, hi, share) = (number(lo)?, number(hi)?, number(share)?);
+            if !(0.0 <= lo && lo < hi && (0.0..=1.0).contains(&share)) {
+                return Err(format!("the band needs 0 <= lo < hi and the share 0 … 1, not {lo} {hi} {share}"));
+            }
+            case.analysis.peaks = Some(PeakSearch { band: (lo, hi), share });
+        }
         ("band", [lo, hi]) => case.analysis.bands.push((number(lo)?, number(hi)?)),
         ("comfort", names) => case.analysis.comfort = output_indices(case, names)?,
         ("write-inputs", [path]) => case.write_inputs = Some(PathBuf::from(path)),
@@ -163,6 +171,11 @@ pub fn answer(id: &str, outputs: &[String], result: &Result<Outcome, String>) ->
                             .map(|&(lo, hi, rms)| format!("[{},{},{}]", number(lo), number(hi), number(rms)))
                             .collect();
                         entry += &format!(",\"bands\":[{}]", bands.join(","));
+                    }
+                    if let Some(peaks) = &m.peaks {
+                        let peaks: Vec<String> =
+                            peaks.iter().map(|&(f, v)| format!("[{},{}]", number(f), number(v))).collect();
+                        entry += &format!(",\"peaks\":[{}]", peaks.join(","));
                     }
                     if let Some(spectrum) = &m.spectrum {
                         entry += &format!(
@@ -244,7 +257,7 @@ mod tests {
     fn a_case_is_read_up_to_run() {
         let text = "case a7\nstep 0.0025\nsteps 400\nskip 40\noutputs floor_acc_z h_rl\nreal RF 2e6\n\
                     integer rearSuspension 2\ncopy P10 P10_static\nroad C 3 25 0.5 6.5\npsd 256 floor_acc_z\n\
-                    band 1 20\nrun\ncase b\n";
+                    band 1 20\npeaks 0.5 30 0.1\nrun\ncase b\n";
         let mut input = lines(text);
         let case = read_case(&mut input).unwrap().unwrap();
         assert_eq!(case.id, "a7");
@@ -254,6 +267,7 @@ mod tests {
         let Inputs::Road(road) = case.inputs else { panic!("no road") };
         assert_eq!((road.class.to_string(), road.seed, road.speed, road.wheelbase), ("C".into(), 3, 25.0, Some(6.5)));
         assert_eq!((case.analysis.psd, case.analysis.segment, case.analysis.bands), (vec![0], 256, vec![(1.0, 20.0)]));
+        assert_eq!(case.analysis.peaks, Some(PeakSearch { band: (0.5, 30.0), share: 0.1 }));
         assert!(read_case(&mut input).unwrap_err().error.contains("no `run`"));
         let text = "case e\noutputs a\nroad B 1 20 0\nevent block 5 0.3 0.12 left\nevent bump 9 0.5 0.05\nenveloping tandem-cam\nrun\n";
         let Inputs::Road(road) = read_case(&mut lines(text)).unwrap().unwrap().inputs else { panic!("no road") };
@@ -279,6 +293,9 @@ mod tests {
             "event block 5 0.3 0.12",
             "enveloping tandem-cam",
             "psd 256 nowhere",
+            "peaks 30 0.5 0.1",
+            "peaks 0.5 30 1.5",
+            "peaks 0.5 30",
             "bogus 1",
             "boolean x 1",
         ] {

@@ -91,25 +91,23 @@ impl Spectral {
                 let mean = response.initial[o];
                 let mean_square = mean * mean + spectrum.band_power(0.0, f64::INFINITY);
                 let rms = mean_square.sqrt();
-                let analysed = case.analysis.psd.contains(&o);
-                OutputMetrics {
+                let mut metrics = OutputMetrics {
                     mean_square,
                     rms,
                     peak: f64::NAN,
                     below_zero: f64::NAN,
-                    bands: if analysed {
-                        case.analysis.bands.iter().map(|&(lo, hi)| (lo, hi, spectrum.band_rms(lo, hi))).collect()
-                    } else {
-                        Vec::new()
-                    },
                     comfort: case.analysis.comfort.contains(&o).then(|| Comfort {
                         awz: rms,
                         // E[a⁴] = 3σ⁴ of a Gaussian signal: VDV⁴ = 3·σ⁴·T.
                         vdv: (3.0 * mean_square * mean_square * duration).powf(0.25),
                         crest_factor: f64::NAN,
                     }),
-                    spectrum: (analysed && case.analysis.keep_psd).then_some(spectrum),
+                    ..OutputMetrics::default()
+                };
+                if case.analysis.psd.contains(&o) {
+                    case.analysis.read_spectrum(spectrum, &mut metrics);
                 }
+                metrics
             })
             .collect();
         Ok(Outcome {
