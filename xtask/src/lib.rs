@@ -13,7 +13,7 @@ pub mod archive;
 pub mod command;
 pub mod cosim;
 pub mod engine;
-pub mod host;
+pub use fmu_host as host;
 pub mod model;
 pub mod paths;
 pub mod python;

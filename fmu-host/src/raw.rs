@@ -52,11 +52,11 @@ macro_rules! fmi_api {
             $(pub $field: unsafe extern "C" fn($($arg),*) $(-> $ret)?,)*
         }
 
-        impl $crate::host::raw::Resolve for $api {
+        impl $crate::raw::Resolve for $api {
             unsafe fn resolve(handle: *mut std::ffi::c_void) -> $crate::Result<$api> {
                 Ok($api {
                     $($field: std::mem::transmute::<*mut std::ffi::c_void, unsafe extern "C" fn($($arg),*) $(-> $ret)?>(
-                        $crate::host::raw::symbol(handle, $symbol)?,
+                        $crate::raw::symbol(handle, $symbol)?,
                     ),)*
                 })
             }

@@ -1,5 +1,7 @@
-//! A small FMI 2.0 Co-Simulation host: it dlopens an FMU binary and drives its C ABI the way an
-//! importer does, so `simulate`, `bench` and the C-API tests exercise the real shared library.
+//! The repository's one FMU host: it dlopens an FMU binary (or takes the entry points an
+//! in-process rlib exports, as the fuzz targets do) and drives its C ABI the way an importer
+//! does, so the run engine, `simulate`, `bench`, the C-API tests and the fuzz harness all
+//! exercise the library through the same symbol tables, callbacks and log capture.
 //!
 //! This file holds the types the C ABI talks in and the two handles, `Library` and `Instance`;
 //! the calls on an instance are grouped by what they are for in the files below it (their
@@ -23,7 +25,9 @@ pub use instance::{Instantiation, Rejected};
 use raw::{text, Api, CallbackFunctions, Component, FmuStatePointer, ModelExchangeApi};
 pub use raw::{EventInfo, FMI2_FUNCTIONS, FMI2_ME_FUNCTIONS};
 
-use crate::Result;
+/// Failures are reported as text for a person; no caller matches on error kinds.
+pub type Result<T> = std::result::Result<T, Box<dyn std::error::Error>>;
+
 
 /// fmi2Status; `Invalid` keeps a value outside the standard's range instead of hiding it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
