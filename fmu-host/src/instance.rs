@@ -1,38 +1,12 @@
 //! Creating an instance and moving it through the FMI 2.0 life cycle: instantiate (also with
 //! the malformed arguments tests need), setup, initialization, terminate, reset, logging.
 
-use std::ffi::{c_char, c_int, c_void, CString};
+use std::ffi::{c_char, c_int, CString};
 use std::fmt;
-use std::sync::PoisonError;
 
-use super::raw::{text, CallbackFunctions, Logger};
-use super::{Callbacks, FmuType, Instance, Library, LogRecord, LogSink, Status};
+use super::log::{callbacks, Log};
+use super::{Callbacks, FmuType, Instance, Library, LogRecord, Status};
 use crate::Result;
-
-/// The logger handed to the FMU: appends to the instance's `LogSink` in `environment`.
-extern "C" fn record_log(
-    environment: *mut c_void,
-    instance_name: *const c_char,
-    status: c_int,
-    category: *const c_char,
-    message: *const c_char,
-) {
-    if environment.is_null() {
-        return;
-    }
-    // SAFETY: the only environment this host registers is its instance's boxed LogSink, which
-    // outlives the instance; the strings come from the FMU as C strings or NULL.
-    let (sink, record) = unsafe {
-        let record = LogRecord {
-            instance_name: text(instance_name),
-            status: Status::from_raw(status),
-            category: text(category),
-            message: text(message).replace("%%", "%"),
-        };
-        (&*(environment as *const LogSink), record)
-    };
-    sink.lock().unwrap_or_else(PoisonError::into_inner).push(record);
-}
 
 /// The arguments of fmi2Instantiate, including ones a well-behaved importer never passes.
 #[derive(Debug, Clone, Copy)]
@@ -85,14 +59,8 @@ impl<'lib> Instance<'lib> {
         library: &'lib Library,
         arguments: &Instantiation,
     ) -> std::result::Result<Instance<'lib>, Rejected> {
-        let log: Box<LogSink> = Box::default();
-        let callbacks = Box::new(CallbackFunctions {
-            logger: (arguments.callbacks == Callbacks::Complete).then_some(record_log as Logger),
-            allocate_memory: Some(libc::calloc),
-            free_memory: Some(libc::free),
-            step_finished: None,
-            component_environment: &*log as *const LogSink as *mut c_void,
-        });
+        let log: Box<Log> = Box::default();
+        let callbacks = Box::new(callbacks(&log, arguments.callbacks == Callbacks::Complete));
         let mut name = arguments.name.map(c_bytes);
         let mut guid = c_bytes(arguments.guid);
         // SAFETY: the strings are NUL-terminated and live through the call; the callbacks and
@@ -113,14 +81,14 @@ impl<'lib> Instance<'lib> {
         };
         name.iter_mut().chain([&mut guid]).for_each(|bytes| scrub(bytes));
         if component.is_null() {
-            return Err(Rejected { log: log.lock().unwrap_or_else(PoisonError::into_inner).clone() });
+            return Err(Rejected { log: log.records() });
         }
         Ok(Instance { library, component, log, printed: Default::default(), _callbacks: callbacks })
     }
 
     /// Everything the FMU logged for this instance so far.
     pub fn log(&self) -> Vec<LogRecord> {
-        self.log.lock().unwrap_or_else(PoisonError::into_inner).clone()
+        self.log.records()
     }
 
     /// `Ok` for fmi2OK, and for fmi2Warning after printing the FMU's new warnings to stderr (the

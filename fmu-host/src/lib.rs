@@ -9,25 +9,27 @@
 
 pub mod fmi3;
 mod instance;
+pub mod log;
 mod model_exchange;
 #[macro_use]
 pub mod raw;
 pub mod raw3;
+mod raw_instance;
 mod state;
 mod step;
 mod values;
 
 use std::ffi::{c_int, c_void};
 use std::path::Path;
-use std::sync::Mutex;
 
 pub use instance::{Instantiation, Rejected};
+pub use log::{Log, LogRecord};
 use raw::{text, Api, CallbackFunctions, Component, FmuStatePointer, ModelExchangeApi};
 pub use raw::{EventInfo, FMI2_FUNCTIONS, FMI2_ME_FUNCTIONS};
+pub use raw_instance::{RawInstance, RawInstance3};
 
 /// Failures are reported as text for a person; no caller matches on error kinds.
 pub type Result<T> = std::result::Result<T, Box<dyn std::error::Error>>;
-
 
 /// fmi2Status; `Invalid` keeps a value outside the standard's range instead of hiding it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -43,7 +45,8 @@ pub enum Status {
 }
 
 impl Status {
-    fn from_raw(raw: c_int) -> Status {
+    /// The status an FMI 2.0 or 3.0 call returned (both standards number them alike).
+    pub fn from_raw(raw: c_int) -> Status {
         match raw {
             0 => Status::Ok,
             1 => Status::Warning,
@@ -79,17 +82,6 @@ pub enum Callbacks {
     WithoutLogger,
     Null,
 }
-
-/// One call of the FMU's logger, with the `%%` the FMU doubles turned back into `%`.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct LogRecord {
-    pub instance_name: String,
-    pub status: Status,
-    pub category: String,
-    pub message: String,
-}
-
-type LogSink = Mutex<Vec<LogRecord>>;
 
 /// An FMU state saved by fmi2GetFMUstate (or made by fmi2DeSerializeFMUstate). It belongs to
 /// the instance that made it: hand it back to that instance's `free_fmu_state`, or it leaks.
@@ -142,7 +134,7 @@ impl Drop for Library {
 pub struct Instance<'lib> {
     library: &'lib Library,
     component: Component,
-    log: Box<LogSink>,
+    log: Box<Log>,
     /// How many of the log's records `check` has printed (each warning is printed once).
     printed: std::cell::Cell<usize>,
     // Kept alive for the instance's lifetime: the FMU may hold on to the pointer.

@@ -53,10 +53,12 @@ macro_rules! fmi_api {
         }
 
         impl $crate::raw::Resolve for $api {
-            unsafe fn resolve(handle: *mut std::ffi::c_void) -> $crate::Result<$api> {
+            unsafe fn resolve_with(
+                lookup: &dyn Fn(&str) -> $crate::Result<*mut std::ffi::c_void>,
+            ) -> $crate::Result<$api> {
                 Ok($api {
                     $($field: std::mem::transmute::<*mut std::ffi::c_void, unsafe extern "C" fn($($arg),*) $(-> $ret)?>(
-                        $crate::raw::symbol(handle, $symbol)?,
+                        lookup($symbol)?,
                     ),)*
                 })
             }
@@ -66,10 +68,21 @@ macro_rules! fmi_api {
 
 /// A table of entry points that can be resolved from a dlopen handle.
 pub trait Resolve: Sized {
+    /// The table of the addresses `lookup` gives for the symbols' names.
+    ///
+    /// # Safety
+    /// Each address must be a function of the standard's C signature for that name, valid
+    /// while the table is used (an in-process rlib's export, or a symbol of an open library).
+    unsafe fn resolve_with(lookup: &dyn Fn(&str) -> Result<*mut c_void>) -> Result<Self>;
+
+    /// The table of a loaded library's symbols.
+    ///
     /// # Safety
     /// `handle` must be a live dlopen handle of a binary of the table's standard, and the
     /// pointers are valid only while it stays open.
-    unsafe fn resolve(handle: *mut c_void) -> Result<Self>;
+    unsafe fn resolve(handle: *mut c_void) -> Result<Self> {
+        Self::resolve_with(&|name| symbol(handle, name))
+    }
 }
 
 fmi_api! {

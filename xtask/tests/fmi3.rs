@@ -16,9 +16,10 @@ use std::sync::OnceLock;
 use vehicle_cargo::package::{EVENT_INDICATORS, GUID, STATES, VARIABLES};
 use xtask::host::raw::{self, Api, CallbackFunctions};
 use xtask::host::raw3::{Api3, FmuState, Instance};
+use xtask::host::{LogRecord, Status};
 use xtask::model::{vr, INPUTS, OUTPUTS};
 
-use raw_fmu3::{record, Log, RawFmu3, ERROR, OK};
+use raw_fmu3::{RawFmu3, ERROR, OK};
 
 const H: f64 = 0.0025;
 /// FMI 3.0's independent variable, after the model's own.
@@ -47,33 +48,19 @@ impl std::ops::Deref for Fmu {
     }
 }
 
-/// fmi3InstantiateModelExchange; the instance (or NULL) and its log.
-fn instantiate_model_exchange(token: &str) -> (Instance, Box<Log>) {
-    let log: Box<Log> = Box::default();
-    let (name, token) = (CString::new("fmi3-me").unwrap(), CString::new(token).unwrap());
-    let env = &*log as *const Log as *mut c_void;
-    // SAFETY: valid strings; the log outlives the instance.
-    let i = unsafe {
-        (api().instantiate_model_exchange)(name.as_ptr(), token.as_ptr(), ptr::null(), false, true, env, Some(record))
-    };
-    (i, log)
+/// fmi3InstantiateModelExchange, or the log of its refusal.
+fn instantiate_model_exchange(token: &str) -> Result<RawFmu3, Vec<LogRecord>> {
+    RawFmu3::model_exchange(api(), c"fmi3-me", &CString::new(token).unwrap())
 }
 
-/// fmi3InstantiateCoSimulation with `token` and `event_mode`; the instance (or NULL) and its log.
-fn instantiate(token: &str, event_mode: bool) -> (Instance, Box<Log>) {
-    let log: Box<Log> = Box::default();
-    let (name, token) = (CString::new("fmi3-test").unwrap(), CString::new(token).unwrap());
-    let env = &*log as *const Log as *mut c_void;
-    // SAFETY: valid strings; the log outlives the instance.
-    let i = unsafe { api().co_simulation(&name, &token, true, event_mode, env, Some(record)) };
-    (i, log)
+/// fmi3InstantiateCoSimulation with `token` and `event_mode`, or the log of its refusal.
+fn instantiate(token: &str, event_mode: bool) -> Result<RawFmu3, Vec<LogRecord>> {
+    RawFmu3::co_simulation(api(), c"fmi3-test", &CString::new(token).unwrap(), event_mode)
 }
 
 impl Fmu {
     fn new() -> Fmu {
-        let (i, log) = instantiate(GUID, false);
-        assert!(!i.is_null(), "refused: {:?}", log.lock().unwrap());
-        Fmu(RawFmu3 { api: api(), i, log })
+        Fmu(instantiate(GUID, false).unwrap_or_else(|log| panic!("refused: {log:?}")))
     }
 
     /// A Model Exchange instance, initialized, in Continuous-Time Mode.
@@ -83,9 +70,7 @@ impl Fmu {
 
     /// The same, with the enumerations `enums` (value reference, item) set before initialization.
     fn continuous_time_with(enums: &[(u32, i64)]) -> Fmu {
-        let (i, log) = instantiate_model_exchange(GUID);
-        assert!(!i.is_null(), "refused: {:?}", log.lock().unwrap());
-        let fmu = Fmu(RawFmu3 { api: api(), i, log });
+        let fmu = Fmu(instantiate_model_exchange(GUID).unwrap_or_else(|log| panic!("refused: {log:?}")));
         let mut flags = [true; 5];
         let mut next = f64::NAN;
         let [a, b, c, d, e] = flags.each_mut();
@@ -167,10 +152,8 @@ fn a_wrong_token_or_event_mode_is_refused_with_a_message() {
     for (token, event_mode, mention) in
         [("{00000000-0000-0000-0000-000000000000}", false, "instantiationToken"), (GUID, true, "eventModeUsed")]
     {
-        let (i, log) = instantiate(token, event_mode);
-        assert!(i.is_null());
-        let log = log.lock().unwrap();
-        assert!(log.iter().any(|(s, m)| *s == ERROR && m.contains(mention)), "{log:?}");
+        let log = instantiate(token, event_mode).err().expect("refused");
+        assert!(log.iter().any(|r| r.status == Status::Error && r.message.contains(mention)), "{log:?}");
     }
     // Neither name nor token may be NULL; a NULL logger is allowed (no messages then).
     let token = CString::new(GUID).unwrap();
@@ -733,8 +716,7 @@ fn event_indicators_of_a_wrong_size_null_or_out_of_phase_are_refused() {
         fmu.assert_refused(fmu.set(&[INDICATORS.start], &[0.5]), &["event indicator 0", "cannot be set"]);
         // Before initialization (FMI 3.0 asks for them from Initialization Mode on) and in
         // Co-Simulation (without event mode there are none to locate).
-        let (i, log) = instantiate_model_exchange(GUID);
-        let fmu = Fmu(RawFmu3 { api: api(), i, log });
+        let fmu = Fmu(instantiate_model_exchange(GUID).unwrap_or_else(|log| panic!("refused: {log:?}")));
         fmu.assert_refused((a.get_event_indicators)(fmu.i, z.as_mut_ptr(), n), &["Instantiated"]);
         let cs = Fmu::running();
         cs.assert_refused(
@@ -797,17 +779,15 @@ fn instances_on_threads_are_independent() {
 #[test]
 fn a_tolerance_that_is_no_positive_finite_number_is_refused_naming_it() {
     for (tolerance, expected) in [(f64::NAN, ERROR), (-1.0, ERROR), (f64::INFINITY, ERROR), (1e-6, OK)] {
-        let (i, log) = instantiate(GUID, false);
-        assert!(!i.is_null());
-        // SAFETY: a live instance, freed once.
-        unsafe {
-            assert_eq!((api().enter_initialization_mode)(i, true, tolerance, 0.0, false, 0.0), expected);
-            (api().free_instance)(i);
-        }
-        let log = log.lock().unwrap();
-        let named = log
-            .iter()
-            .any(|(s, m)| *s == ERROR && m.contains("fmi3EnterInitializationMode") && m.contains("tolerance"));
+        let fmu = instantiate(GUID, false).unwrap_or_else(|log| panic!("refused: {log:?}"));
+        // SAFETY: a live instance.
+        unsafe { assert_eq!((api().enter_initialization_mode)(fmu.i, true, tolerance, 0.0, false, 0.0), expected) };
+        let log = fmu.log();
+        let named = log.iter().any(|r| {
+            r.status == Status::Error
+                && r.message.contains("fmi3EnterInitializationMode")
+                && r.message.contains("tolerance")
+        });
         assert_eq!(named, expected == ERROR, "{tolerance}: {log:?}");
     }
 }

@@ -18,8 +18,9 @@ use std::sync::OnceLock;
 use xtask::archive::{FmuCrate, Standard, ROAD_PROFILE, VALVE_CONTROLLER};
 use xtask::host::raw::{self, Api, CallbackFunctions, Component};
 use xtask::host::raw3::{Api3, FmuState};
+use xtask::host::{LogRecord, Status};
 
-use raw_fmu3::{record, Log, RawFmu3, ERROR, OK};
+use raw_fmu3::{RawFmu3, ERROR, OK};
 const H: f64 = 0.0025;
 /// Every third step is half as long, every third twice: both FMUs take any step.
 const STEPS: [f64; 3] = [H, 0.5 * H, 2.0 * H];
@@ -135,7 +136,7 @@ impl std::ops::Deref for Fmu3 {
 
 impl Fmu3 {
     /// fmi3InstantiateCoSimulation (with `event_mode`), or the log of the refusal.
-    fn try_new(c: &Companion, event_mode: bool) -> Result<Fmu3, Vec<(i32, String)>> {
+    fn try_new(c: &Companion, event_mode: bool) -> Result<Fmu3, Vec<LogRecord>> {
         let token = CString::new(c.loaded().guid.as_str()).unwrap();
         RawFmu3::co_simulation(c.loaded().fmi3, c"fmi3-companion", &token, event_mode).map(Fmu3)
     }
@@ -144,7 +145,7 @@ impl Fmu3 {
     fn running(c: &Companion, parameters: &[(&str, f64)]) -> Fmu3 {
         let fmu = Fmu3::try_new(c, false).unwrap_or_else(|log| panic!("refused: {log:?}"));
         for &(name, value) in parameters {
-            assert_eq!(fmu.set_parameter(c, name, value), OK, "{name} = {value}: {:?}", fmu.log.lock().unwrap());
+            assert_eq!(fmu.set_parameter(c, name, value), OK, "{name} = {value}: {:?}", fmu.log());
         }
         fmu.initialize();
         fmu
@@ -196,7 +197,7 @@ fn step_both(c: &Companion, fmu: &Fmu3, component: Component, k: usize, t: f64) 
     let u: Vec<f64> = (0..ins.len()).map(|i| (c.input)(k, i)).collect();
     let h = STEPS[k % 3];
     assert_eq!(fmu.set(&ins, &u), OK);
-    assert_eq!(fmu.step(t, h), (OK, t + h), "{:?}", fmu.log.lock().unwrap());
+    assert_eq!(fmu.step(t, h), (OK, t + h), "{:?}", fmu.log());
     // SAFETY: arrays valid for their counts.
     unsafe {
         assert_eq!((fmi2.set_real)(component, ins.as_ptr(), ins.len(), u.as_ptr()), OK);
@@ -292,25 +293,12 @@ fn road_profile_holds_its_speed_over_a_step_and_gives_fmi2_output_derivatives() 
 fn model_exchange_and_event_mode_are_refused_with_the_reason() {
     for c in COMPANIONS {
         let api = c.loaded().fmi3;
-        let log: Box<Log> = Box::default();
         let token = CString::new(c.loaded().guid.as_str()).unwrap();
-        let env = &*log as *const Log as *mut c_void;
-        // SAFETY: valid strings; the log outlives the call.
-        let i = unsafe {
-            (api.instantiate_model_exchange)(
-                c"me".as_ptr(),
-                token.as_ptr(),
-                ptr::null(),
-                false,
-                true,
-                env,
-                Some(record),
-            )
+        let log = RawFmu3::model_exchange(api, c"me", &token).err().expect("Model Exchange refused");
+        let refused = |log: &[LogRecord], mention: &str| {
+            log.iter().any(|r| r.status == Status::Error && r.message.contains(mention))
         };
-        assert!(i.is_null());
-        let refused =
-            |log: &[(i32, String)], mention: &str| log.iter().any(|(s, m)| *s == ERROR && m.contains(mention));
-        assert!(refused(&log.lock().unwrap(), "Co-Simulation only"), "{log:?}");
+        assert!(refused(&log, "Co-Simulation only"), "{log:?}");
         let log = Fmu3::try_new(c, true).err().expect("eventModeUsed refused");
         assert!(refused(&log, "eventModeUsed"), "{log:?}");
 

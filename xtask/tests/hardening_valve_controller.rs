@@ -12,7 +12,7 @@ mod common;
 #[path = "common/raw_fmu.rs"]
 mod raw_fmu;
 
-use std::ffi::{c_char, c_int, c_void, CString};
+use std::ffi::{c_char, c_int, CString};
 use std::path::Path;
 use std::ptr;
 use std::sync::OnceLock;
@@ -20,7 +20,8 @@ use std::sync::OnceLock;
 use xtask::archive::{ROAD_PROFILE, VALVE_CONTROLLER};
 use xtask::host::raw::{self, Api, CallbackFunctions as Callbacks, Component, FmuStatePointer as State};
 
-use raw_fmu::{record, RawFmu, Sink, ERROR, OK};
+use raw_fmu::{RawFmu, ERROR, OK};
+use xtask::host::{log, Log, Status};
 
 const H: f64 = 0.0025;
 const STRATEGIES: [(&str, c_int); 5] =
@@ -299,13 +300,13 @@ fn null_foreign_freed_and_other_models_components_are_refused_by_every_function(
     // fmi2Instantiate with another FMU's GUID is refused.
     let name = c"wrong guid";
     let guid = CString::new(ROAD_PROFILE.texts().unwrap().guid).unwrap();
-    let sink: Box<Sink> = Box::default();
+    let log: Box<Log> = Box::default();
     let callbacks = Callbacks {
-        logger: Some(record),
+        logger: Some(log::record),
         allocate_memory: None,
         free_memory: None,
         step_finished: None,
-        component_environment: &*sink as *const Sink as *mut c_void,
+        component_environment: log.environment(),
     };
     // SAFETY: valid strings and callbacks.
     let c = unsafe { (api.instantiate)(name.as_ptr(), 1, guid.as_ptr(), ptr::null(), &callbacks, 0, 0) };
@@ -403,7 +404,7 @@ fn values_outside_their_ranges_are_refused_naming_variable_and_range() {
             let status = fmu.set_real(&[v.vr], &[bad]);
             let log = fmu.log();
             fmu.assert_refused(status, &["fmi2SetReal", &v.name]);
-            let message = &log.iter().find(|r| r.status == ERROR).unwrap().message;
+            let message = &log.iter().find(|r| r.status == Status::Error).unwrap().message;
             assert!(mentions_number(message, min) && mentions_number(message, max), "{}: {message:?}", v.name);
             assert_eq!(fmu.reals(&[v.vr]), [v.start.unwrap()], "{}", v.name);
             cases += 1;
@@ -684,7 +685,8 @@ fn resealed_blobs_with_any_byte_changed_are_refused_or_sane() {
                 if fmu.restore(&reseal(&bytes, &bad)) != OK {
                     let log = fmu.log();
                     assert!(
-                        log.iter().any(|r| r.status == ERROR && r.message.starts_with("fmi2DeSerializeFMUstate: ")),
+                        log.iter()
+                            .any(|r| r.status == Status::Error && r.message.starts_with("fmi2DeSerializeFMUstate: ")),
                         "byte {at} changed: refused without a reason: {log:#?}"
                     );
                     assert!(
@@ -706,7 +708,7 @@ fn resealed_blobs_with_any_byte_changed_are_refused_or_sane() {
                     if fmu.do_step(t, H) == OK {
                         fmu.reals(&observed());
                     } else {
-                        assert!(fmu.log().iter().any(|r| r.status == ERROR), "a refused step without a reason");
+                        assert!(fmu.log().iter().any(|r| r.status == Status::Error), "a refused step without a reason");
                     }
                 }
                 fmu.reset();

@@ -131,14 +131,14 @@ fn fmi3_do_step_warns_once_with_fmi3_warning() {
     fmu.initialize();
     assert_eq!(fmu.set(&INPUTS.map(vr), &DROP), raw_fmu3::OK);
     let range_warnings = || {
-        let log = fmu.log.lock().unwrap();
-        log.iter().filter(|(status, m)| *status == 1 && m.contains("leaves its range")).cloned().collect::<Vec<_>>()
+        let log = fmu.log().into_iter();
+        log.filter(|r| r.status == Status::Warning && r.message.contains("leaves its range")).collect::<Vec<_>>()
     };
-    assert_eq!(fmu.step(0.0, H).0, 1, "fmi3Warning expected: {:?}", fmu.log.lock().unwrap());
+    assert_eq!(fmu.step(0.0, H).0, 1, "fmi3Warning expected: {:?}", fmu.log());
     let warnings = range_warnings();
     assert_eq!(warnings.len(), 1, "{warnings:?}");
-    assert!(warnings[0].1.starts_with("fmi3DoStep at t = 0.0025 s: "), "{warnings:?}");
-    assert!(warnings[0].1.contains("wheel_load_fl + static_wheel_load_fl = -"), "{warnings:?}");
+    assert!(warnings[0].message.starts_with("fmi3DoStep at t = 0.0025 s: "), "{warnings:?}");
+    assert!(warnings[0].message.contains("wheel_load_fl + static_wheel_load_fl = -"), "{warnings:?}");
     assert_eq!(fmu.get(&[vr("out_of_range")]), (raw_fmu3::OK, vec![2.0]));
     assert_eq!(fmu.step(H, H).0, raw_fmu3::OK, "said once per run");
     assert_eq!(range_warnings().len(), 1);

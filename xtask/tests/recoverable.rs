@@ -12,19 +12,17 @@ mod common;
 #[path = "common/raw_fmu3.rs"]
 mod raw_fmu3;
 
-use std::ffi::{c_void, CString};
-use std::ptr;
+use std::ffi::CString;
 
 use vehicle_cargo::package::{EVENT_INDICATORS, GUID, STATES};
 use xtask::host::raw3::Api3;
-use xtask::host::{raw, Callbacks, FmuType, Instance, Instantiation, Library, Status, StatusKind};
+use xtask::host::{log, raw, Callbacks, FmuType, Instance, Instantiation, Library, Status, StatusKind};
 use xtask::model::{vr, INPUTS, OUTPUTS};
 
-use raw_fmu3::{record, Log, RawFmu3, OK};
+use raw_fmu3::{RawFmu3, OK};
 
 const NX: usize = STATES.len();
 const NZ: usize = EVENT_INDICATORS;
-const WARNING: i32 = 1;
 const DISCARD: i32 = 2;
 /// The host's RK4 step over the block, and how long it drives.
 const DT: f64 = 1e-4;
@@ -246,19 +244,17 @@ fn fmi3_co_simulation_discards_the_step_in_step_mode_and_a_shorter_one_goes_on()
     assert_eq!(fmu.set(&[vr("q3")], &[-1.0]), OK);
     let mut t = 0.0;
     let (status, last, before) = loop {
-        assert!(t < 2.0, "the wheel never left the gas laws: {:?}", fmu.log.lock().unwrap());
+        assert!(t < 2.0, "the wheel never left the gas laws: {:?}", fmu.log());
         let before = fmu.get(&OUTPUTS.map(vr)).1;
         let (status, last) = fmu.step(t, H);
         // Taken: OK, or the warning that the fall tilted the truck past the small angles.
-        let warned =
-            || fmu.log.lock().unwrap().last().is_some_and(|r| r.0 == WARNING && r.1.contains("leaves its range"));
-        if !(status == OK || status == WARNING && warned()) {
+        if !log::stepped(Status::from_raw(status), &fmu.log()) {
             break (status, last, before);
         }
         t = last;
     };
-    assert_eq!((status, last), (DISCARD, t), "{:?}", fmu.log.lock().unwrap());
-    let message = fmu.log.lock().unwrap().last().unwrap().1.clone();
+    assert_eq!((status, last), (DISCARD, t), "{:?}", fmu.log());
+    let message = fmu.log().last().unwrap().message.clone();
     assert!(message.contains("fmi3DoStep") && message.contains("zero effective area"), "{message}");
     // The same state as before the call, still in Step Mode: the values, and a shorter step.
     assert_eq!(
@@ -281,15 +277,8 @@ fn fmi3_co_simulation_discards_the_step_in_step_mode_and_a_shorter_one_goes_on()
 /// An FMI 3.0 Model Exchange instance of the nonlinear mode, initialized on the level road, in
 /// Continuous-Time Mode.
 fn fmi3_nonlinear_model_exchange(api: Api3) -> RawFmu3 {
-    let log: Box<Log> = Box::default();
-    let (name, token) = (c"recoverable-me", CString::new(GUID).unwrap());
-    let env = &*log as *const Log as *mut c_void;
-    // SAFETY: valid strings; the log outlives the instance.
-    let i = unsafe {
-        (api.instantiate_model_exchange)(name.as_ptr(), token.as_ptr(), ptr::null(), false, true, env, Some(record))
-    };
-    assert!(!i.is_null());
-    let fmu = RawFmu3 { api, i, log };
+    let fmu = RawFmu3::model_exchange(api, c"recoverable-me", &CString::new(GUID).unwrap()).unwrap();
+    let i = fmu.i;
     let mut flags = [true; 5];
     let mut next = f64::NAN;
     let [a, b, c, d, e] = flags.each_mut();
@@ -316,8 +305,9 @@ fn fmi3_model_exchange_discards_a_state_outside_the_gas_laws_and_keeps_the_last_
         assert_eq!((api.get_continuous_state_derivatives)(i, dx.as_mut_ptr(), NX), OK);
         for (bad, [name, cause]) in outside_the_gas_laws(&x) {
             assert_eq!((api.set_continuous_states)(i, bad.as_ptr(), NX), DISCARD);
-            let (status, message) = fmu.log.lock().unwrap().last().unwrap().clone();
-            assert!(status == DISCARD && message.contains("fmi3SetContinuousStates"), "{message}");
+            let record = fmu.log().last().unwrap().clone();
+            let message = record.message;
+            assert!(record.status == Status::Discard && message.contains("fmi3SetContinuousStates"), "{message}");
             assert!(message.contains(name.as_str()) && message.contains(cause.as_str()), "{message}");
             assert_eq!((api.get_continuous_states)(i, after.as_mut_ptr(), NX), OK);
             assert_eq!(after, x);

@@ -21,6 +21,7 @@ use raw_fmu3::RawFmu3;
 use vehicle_cargo::package::GUID;
 use xtask::host::raw::{self, Api};
 use xtask::host::raw3::Api3;
+use xtask::host::{FmuType, RawInstance};
 
 /// Live handles the registry holds: instances and FMU states together.
 const HANDLES: usize = 65_536;
@@ -65,19 +66,10 @@ fn fill(get: impl Fn(*mut State) -> c_int) -> (Vec<State>, c_int) {
 /// At a full table a new instance of either standard is refused with the reason.
 fn assert_no_instance_fits(fmi2: Api, fmi3: Api3) {
     let refused = RawFmu3::co_simulation(fmi3, c"one too many", &token(), false).err().expect("an instance fit");
-    assert!(refused.iter().any(|(_, m)| m.contains("65,536")), "{refused:?}");
-    let sink = raw_fmu::Sink::default();
-    let callbacks = raw::CallbackFunctions {
-        logger: Some(raw_fmu::record),
-        allocate_memory: Some(libc::calloc),
-        free_memory: Some(libc::free),
-        step_finished: None,
-        component_environment: &sink as *const raw_fmu::Sink as *mut c_void,
-    };
-    // SAFETY: valid strings; callbacks and sink outlive the call (a refusal keeps neither).
-    let c = unsafe { (fmi2.instantiate)(c"one too many".as_ptr(), 1, token().as_ptr(), ptr::null(), &callbacks, 0, 1) };
-    assert!(c.is_null(), "an FMI 2.0 instance fit into a full table");
-    let log = sink.into_inner().unwrap_or_else(PoisonError::into_inner);
+    assert!(refused.iter().any(|r| r.message.contains("65,536")), "{refused:?}");
+    let token = token().into_string().unwrap();
+    let refused = RawInstance::instantiate(fmi2, "one too many", FmuType::CoSimulation, &token, true);
+    let log = refused.err().expect("an FMI 2.0 instance fit into a full table");
     assert!(log.iter().any(|r| r.message.contains("fmi2Instantiate") && r.message.contains("65,536")), "{log:#?}");
 }
 
@@ -193,6 +185,6 @@ fn seventy_thousand_instantiate_save_free_cycles_of_each_standard() {
         let fmu = RawFmu3::co_simulation(fmi3, c"cycle", &token(), false).unwrap_or_else(|log| panic!("{log:?}"));
         let mut state: State = ptr::null_mut();
         // SAFETY: the live instance, a NULL state to fill.
-        assert_eq!(unsafe { (fmi3.get_fmu_state)(fmu.i, &mut state) }, OK, "FMI 3.0 cycle {cycle}: {:?}", fmu.log);
+        assert_eq!(unsafe { (fmi3.get_fmu_state)(fmu.i, &mut state) }, OK, "FMI 3.0 cycle {cycle}: {:?}", fmu.log());
     }
 }

@@ -60,13 +60,8 @@ fn build(package: &str, file: &str) -> PathBuf {
     }
 }
 
-/// Whether fmi2DoStep's `status` says the step was taken: fmi2OK, or fmi2Warning with the
-/// model's warning that it left its range (docs/validity.md, "What the FMU checks") as the
-/// last record of the log: a test's road may be rougher than the linear model holds.
+/// Whether fmi2DoStep's `status` says the step was taken (`xtask::host::log::stepped`).
 #[allow(dead_code)] // not every test binary steps VehicleCargo on a rough road
 pub fn stepped(fmu: &xtask::host::Instance, status: xtask::host::Status) -> bool {
-    use xtask::host::Status;
-    let said =
-        || fmu.log().last().is_some_and(|r| r.status == Status::Warning && r.message.contains("leaves its range"));
-    status == Status::Ok || status == Status::Warning && said()
+    xtask::host::log::stepped(status, &fmu.log())
 }

@@ -1,90 +1,37 @@
-//! An FMI 2.0 instance through the raw C entry points, with a logger that keeps every message:
-//! what the hardening suites of VehicleCargo and ValveController share (each wraps it with its
-//! own model's steps). Raw, because the safe `Instance` cannot pass a NULL array or a foreign
-//! pointer.
+//! The host's raw FMI 2.0 instance (`xtask::host::RawInstance`: its callbacks and log) with
+//! the checks the hardening suites of VehicleCargo and ValveController share (each wraps it
+//! with its own model's steps). Raw, because the safe `Instance` cannot pass a NULL array or a
+//! foreign pointer.
 #![allow(dead_code)] // each suite uses its part
 
-use std::ffi::{c_char, c_int, c_void, CStr, CString};
+use std::ffi::c_int;
+use std::ops::Deref;
 use std::ptr;
-use std::sync::{Mutex, PoisonError};
 
-use xtask::host::raw::{Api, CallbackFunctions as Callbacks, Component, FmuStatePointer as State};
+use xtask::host::raw::{Api, Component, FmuStatePointer as State};
+use xtask::host::{log, FmuType, RawInstance, Status};
 
 pub const OK: c_int = 0;
 pub const WARNING: c_int = 1;
 pub const ERROR: c_int = 3;
 
-/// One logged message: status and text (the `%%` the FMU doubles turned back into `%`),
-/// and the raw format and instance name as the logger received them.
-#[derive(Debug, Clone)]
-pub struct Record {
-    pub status: c_int,
-    pub message: String,
-    pub format: String,
-    pub instance: String,
-}
+/// The host's raw instance (logging on), with the checks the hardening suites share.
+pub struct RawFmu(RawInstance);
 
-pub type Sink = Mutex<Vec<Record>>;
-
-/// The FMI 2.0 logger: the environment is a `Sink`.
-pub extern "C" fn record(
-    env: *mut c_void,
-    instance: *const c_char,
-    status: c_int,
-    _: *const c_char,
-    format: *const c_char,
-) {
-    // SAFETY: the environment is the instance's boxed Sink; the strings are C strings.
-    unsafe {
-        let text = |p: *const c_char| {
-            if p.is_null() {
-                String::new()
-            } else {
-                CStr::from_ptr(p).to_string_lossy().into_owned()
-            }
-        };
-        let format = text(format);
-        let record = Record { status, message: format.replace("%%", "%"), format, instance: text(instance) };
-        (*(env as *const Sink)).lock().unwrap_or_else(PoisonError::into_inner).push(record);
+impl Deref for RawFmu {
+    type Target = RawInstance;
+    fn deref(&self) -> &RawInstance {
+        &self.0
     }
 }
-
-/// An instance with its logger (logging on); freed when dropped.
-pub struct RawFmu {
-    pub api: Api,
-    pub c: Component,
-    sink: Box<Sink>,
-    _callbacks: Box<Callbacks>,
-}
-
-// SAFETY: an instance is used by one thread at a time (FMI allows any thread).
-unsafe impl Send for RawFmu {}
 
 impl RawFmu {
     /// An instance of `fmu_type` (fmi2ModelExchange = 0, fmi2CoSimulation = 1) of whichever FMU
     /// `api` is, by its GUID.
     pub fn of_type(api: Api, name: &str, guid: &str, fmu_type: c_int) -> RawFmu {
-        let sink: Box<Sink> = Box::default();
-        let callbacks = Box::new(Callbacks {
-            logger: Some(record),
-            allocate_memory: Some(libc::calloc),
-            free_memory: Some(libc::free),
-            step_finished: None,
-            component_environment: &*sink as *const Sink as *mut c_void,
-        });
-        let (name, guid) = (CString::new(name).unwrap(), CString::new(guid).unwrap());
-        // SAFETY: valid strings; callbacks and sink outlive the instance.
-        let c = unsafe { (api.instantiate)(name.as_ptr(), fmu_type, guid.as_ptr(), ptr::null(), &*callbacks, 0, 1) };
-        assert!(!c.is_null(), "fmi2Instantiate refused: {:#?}", sink.lock().unwrap());
-        RawFmu { api, c, sink, _callbacks: callbacks }
-    }
-
-    pub fn log(&self) -> Vec<Record> {
-        self.sink.lock().unwrap_or_else(PoisonError::into_inner).clone()
-    }
-
-    pub fn clear_log(&self) {
-        self.sink.lock().unwrap_or_else(PoisonError::into_inner).clear();
+        let fmu_type = if fmu_type == 0 { FmuType::ModelExchange } else { FmuType::CoSimulation };
+        let instance = RawInstance::instantiate(api, name, fmu_type, guid, true);
+        RawFmu(instance.unwrap_or_else(|log| panic!("fmi2Instantiate refused: {log:#?}")))
     }
 
     /// `status` is fmi2Error and one error message names all of `mentions`; clears the log.
@@ -93,7 +40,7 @@ impl RawFmu {
         let log = self.log();
         assert_eq!(status, ERROR, "accepted; expected an error naming {mentions:?}; log {log:#?}");
         assert!(
-            log.iter().any(|r| r.status == ERROR && mentions.iter().all(|m| r.message.contains(m))),
+            log.iter().any(|r| r.status == Status::Error && mentions.iter().all(|m| r.message.contains(m))),
             "no error message naming {mentions:?} in {log:#?}"
         );
         self.clear_log();
@@ -129,12 +76,9 @@ impl RawFmu {
         unsafe { (self.api.do_step)(self.c, t, h, 1) }
     }
 
-    /// Whether fmi2DoStep's `status` says the step was taken: fmi2OK, or fmi2Warning with the
-    /// model's warning that it left its range (docs/validity.md, "What the FMU checks") last in
-    /// the log: a hard test's inputs may be rougher than the linear model holds.
+    /// Whether fmi2DoStep's `status` says the step was taken (`log::stepped`).
     pub fn stepped(&self, status: c_int) -> bool {
-        let said = || self.log().last().is_some_and(|r| r.status == WARNING && r.message.contains("leaves its range"));
-        status == OK || status == WARNING && said()
+        log::stepped(Status::from_raw(status), &self.log())
     }
 
     pub fn call(&self, f: unsafe extern "C" fn(Component) -> c_int) -> c_int {
@@ -188,12 +132,5 @@ impl RawFmu {
             }
             s
         }
-    }
-}
-
-impl Drop for RawFmu {
-    fn drop(&mut self) {
-        // SAFETY: made by fmi2Instantiate, freed once.
-        unsafe { (self.api.free_instance)(self.c) };
     }
 }

@@ -1,52 +1,38 @@
-//! An FMI 3.0 instance through the raw C entry points, with a log of its messages: what the
-//! FMI 3.0 tests of VehicleCargo and of the companion FMUs share (each adds its model's steps).
+//! The host's raw FMI 3.0 instance (`xtask::host::RawInstance3`: its logger and log) with the
+//! steps and checks the FMI 3.0 tests of VehicleCargo and of the companion FMUs share (each
+//! adds its model's own).
 #![allow(dead_code)] // each suite uses its part
 
-use std::ffi::{c_char, c_void, CStr};
-use std::sync::{Mutex, PoisonError};
+use std::ffi::CStr;
+use std::ops::Deref;
 
-use xtask::host::raw3::{Api3, Instance};
+use xtask::host::raw3::Api3;
+use xtask::host::{LogRecord, RawInstance3, Status};
 
 pub const OK: i32 = 0;
 pub const ERROR: i32 = 3;
 
-pub type Log = Mutex<Vec<(i32, String)>>;
+/// A Co-Simulation instance (logging on) with the tests' checks; freed when dropped.
+pub struct RawFmu3(RawInstance3);
 
-/// fmi3LogMessageCallback: the environment is a `Log`.
-pub extern "C" fn record(env: *mut c_void, status: i32, _category: *const c_char, message: *const c_char) {
-    // SAFETY: the environment is the instance's boxed Log; the message is a C string.
-    unsafe {
-        let message = CStr::from_ptr(message).to_string_lossy().into_owned();
-        (*(env as *const Log)).lock().unwrap_or_else(PoisonError::into_inner).push((status, message));
+impl Deref for RawFmu3 {
+    type Target = RawInstance3;
+    fn deref(&self) -> &RawInstance3 {
+        &self.0
     }
 }
 
-/// An instance with its log; freed when dropped.
-pub struct RawFmu3 {
-    pub api: Api3,
-    pub i: Instance,
-    pub log: Box<Log>,
-}
-
-// SAFETY: an instance is used by one thread at a time (FMI allows any thread).
-unsafe impl Send for RawFmu3 {}
-
 impl RawFmu3 {
     /// fmi3InstantiateCoSimulation (logging on, with `event_mode`), or the log of the refusal.
-    pub fn co_simulation(
-        api: Api3,
-        name: &CStr,
-        token: &CStr,
-        event_mode: bool,
-    ) -> Result<RawFmu3, Vec<(i32, String)>> {
-        let log: Box<Log> = Box::default();
-        let env = &*log as *const Log as *mut c_void;
-        // SAFETY: the log outlives the instance.
-        let i = unsafe { api.co_simulation(name, token, true, event_mode, env, Some(record)) };
-        match i.is_null() {
-            true => Err(log.into_inner().unwrap_or_else(PoisonError::into_inner)),
-            false => Ok(RawFmu3 { api, i, log }),
-        }
+    pub fn co_simulation(api: Api3, name: &CStr, token: &CStr, event_mode: bool) -> Result<RawFmu3, Vec<LogRecord>> {
+        let (name, token) = (name.to_str().expect("UTF-8"), token.to_str().expect("UTF-8"));
+        RawInstance3::co_simulation(api, name, token, true, event_mode).map(RawFmu3)
+    }
+
+    /// fmi3InstantiateModelExchange (logging on), or the log of the refusal.
+    pub fn model_exchange(api: Api3, name: &CStr, token: &CStr) -> Result<RawFmu3, Vec<LogRecord>> {
+        let (name, token) = (name.to_str().expect("UTF-8"), token.to_str().expect("UTF-8"));
+        RawInstance3::model_exchange(api, name, token, true).map(RawFmu3)
     }
 
     pub fn get(&self, vrs: &[u32]) -> (i32, Vec<f64>) {
@@ -67,7 +53,7 @@ impl RawFmu3 {
         // SAFETY: a live instance.
         unsafe {
             assert_eq!((self.api.enter_initialization_mode)(self.i, false, 0.0, 0.0, false, 0.0), OK);
-            assert_eq!((self.api.exit_initialization_mode)(self.i), OK, "{:?}", self.log.lock().unwrap());
+            assert_eq!((self.api.exit_initialization_mode)(self.i), OK, "{:?}", self.log());
         }
     }
 
@@ -83,25 +69,18 @@ impl RawFmu3 {
     /// `status` is fmi3Error and an error message names all of `mentions`; clears the log.
     #[track_caller]
     pub fn assert_refused(&self, status: i32, mentions: &[&str]) {
-        let mut log = self.log.lock().unwrap_or_else(PoisonError::into_inner);
+        let log = self.log();
         assert_eq!(status, ERROR, "accepted; expected an error naming {mentions:?}; log {log:#?}");
         assert!(
-            log.iter().any(|(s, m)| *s == ERROR && mentions.iter().all(|x| m.contains(x))),
+            log.iter().any(|r| r.status == Status::Error && mentions.iter().all(|x| r.message.contains(x))),
             "no error naming {mentions:?} in {log:#?}"
         );
-        log.clear();
+        self.clear_log();
     }
 
     /// After an error only reset (or an FMU state) brings the instance back.
     pub fn reset(&self) {
         // SAFETY: a live instance.
         unsafe { assert_eq!((self.api.reset)(self.i), OK) };
-    }
-}
-
-impl Drop for RawFmu3 {
-    fn drop(&mut self) {
-        // SAFETY: made by fmi3Instantiate…, freed once.
-        unsafe { (self.api.free_instance)(self.i) };
     }
 }

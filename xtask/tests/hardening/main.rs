@@ -27,7 +27,8 @@ use vehicle_cargo::package::{GUID, VARIABLES};
 use xtask::host::raw::{self, is_loaded, Api, CallbackFunctions as Callbacks, Component, FmuStatePointer as State};
 use xtask::model::{vr, INPUTS, OUTPUTS};
 
-use raw_fmu::{record, RawFmu, Sink, ERROR, OK, WARNING};
+use raw_fmu::{RawFmu, ERROR, OK, WARNING};
+use xtask::host::{log, Log, Status};
 
 /// The communication step of the default experiment.
 const H: f64 = 0.0025;

@@ -20,7 +20,7 @@ fn printf_directives_in_names_and_messages_reach_the_logger_verbatim() {
     let log = fmu.log();
     assert!(log.iter().any(|r| r.message.contains("%s%n-category")), "{log:#?}");
     for r in &log {
-        assert_eq!(r.instance, name);
+        assert_eq!(r.instance_name, name);
         let mut chars = r.format.chars();
         while let Some(c) = chars.next() {
             if c == '%' {
@@ -29,19 +29,19 @@ fn printf_directives_in_names_and_messages_reach_the_logger_verbatim() {
         }
     }
     // A GUID with directives: refused, quoted verbatim.
-    let sink: Box<Sink> = Box::default();
+    let log: Box<Log> = Box::default();
     let callbacks = Callbacks {
-        logger: Some(record),
+        logger: Some(log::record),
         allocate_memory: None,
         free_memory: None,
         step_finished: None,
-        component_environment: &*sink as *const Sink as *mut c_void,
+        component_environment: log.environment(),
     };
     let guid = c"{%s%n%s%n}";
     // SAFETY: valid strings and callbacks.
     let c = unsafe { (api.instantiate)(c"%n".as_ptr(), 1, guid.as_ptr(), ptr::null(), &callbacks, 0, 1) };
     assert!(c.is_null());
-    let log = sink.lock().unwrap().clone();
+    let log = log.records();
     assert!(log.iter().any(|r| r.message.contains("{%s%n%s%n}") && r.format.contains("{%%s%%n%%s%%n}")), "{log:#?}");
 }
 

@@ -68,7 +68,7 @@ fn probe(settings: &[(&str, f64)], rear: c_int, integrator: c_int, h: f64, steps
     // fmi2Warning (P10 not carrying a changed load) starts the run all the same.
     let status = fmu.exit_initialization();
     if !matches!(status, OK | WARNING) {
-        let message = fmu.log().into_iter().find(|r| r.status == ERROR).map(|r| r.message).unwrap_or_default();
+        let message = fmu.log().into_iter().find(|r| r.status == Status::Error).map(|r| r.message).unwrap_or_default();
         assert!(message.contains("parameter"), "refused without naming a parameter: {message}");
         return Err(message);
     }

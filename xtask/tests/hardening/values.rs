@@ -263,7 +263,7 @@ fn out_of_range_parameters_are_refused_naming_parameter_and_range() {
             let status = fmu.set_real(&[v.vr], &[bad]);
             let log = fmu.log();
             fmu.assert_refused(status, &["fmi2SetReal", v.name]);
-            let message = &log.iter().find(|r| r.status == ERROR).unwrap().message;
+            let message = &log.iter().find(|r| r.status == Status::Error).unwrap().message;
             assert!(
                 mentions_number(message, min) && mentions_number(message, max),
                 "{}: no range in {message:?}",
