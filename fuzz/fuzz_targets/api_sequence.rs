@@ -23,6 +23,7 @@ enum Op {
     SetupExperiment {
         start: Num,
         stop: Option<Num>,
+        tolerance: Option<Num>,
     },
     EnterInitializationMode,
     ExitInitializationMode,
@@ -106,16 +107,21 @@ fn run(fmu: &mut Fmu, other: &mut Fmu, slopes: &mut Slopes, op: Op) {
     // the FMU must refuse), and states are the FMU's own.
     unsafe {
         match op {
-            Op::SetupExperiment { start, stop } => {
+            Op::SetupExperiment { start, stop, tolerance } => {
+                let tolerance = fuzz_harness::tolerance(tolerance);
                 let s = api::fmi2SetupExperiment(
                     c,
-                    0,
-                    0.0,
+                    tolerance.0 as i32,
+                    tolerance.1,
                     start.value(),
                     stop.is_some() as i32,
                     stop.map_or(0.0, Num::value),
                 );
-                fmu.check(s, "fmi2SetupExperiment");
+                fuzz_harness::assert_tolerance_checked(
+                    tolerance,
+                    fmu.check(s, "fmi2SetupExperiment"),
+                    "fmi2SetupExperiment",
+                );
             }
             Op::EnterInitializationMode => {
                 fmu.check(api::fmi2EnterInitializationMode(c), "fmi2EnterInitializationMode");
@@ -331,8 +337,8 @@ fn step(fmu: &Fmu, t: f64, h: f64, slopes: &mut Slopes) -> vehicle_cargo::fmi::t
     // SAFETY: a live component.
     let s = unsafe { api::fmi2DoStep(fmu.c, t, h, 1) };
     if s != Ok && h > 0.0 && h < 1e-14 {
-        let log = &fmu.sink.borrow().messages;
-        assert!(!log.iter().any(|m| m.1.contains("fell to")), "a step of {h} s at {t} s refused as fallen: {log:?}");
+        let log = fmu.messages();
+        assert!(!log.iter().any(|m| m.contains("fell to")), "a step of {h} s at {t} s refused as fallen: {log:?}");
     }
     let s = fmu.check(s, "fmi2DoStep");
     // Taken: OK, or Warning when the model left its range (docs/validity.md): a step either way.

@@ -18,11 +18,10 @@ fuzz_harness::target!(vehicle_cargo);
 use arbitrary::Arbitrary;
 use fuzz_harness::fmi2::types::Status;
 use fuzz_harness::fmi2::ContinuousStates;
-use fuzz_harness::{
-    check_log3, check_status, euler_step, observed, LogSink, MeCalls, Num, StateCalls, StateOp, Vr, When,
-};
+use fuzz_harness::fmu_host::log::record3;
+use fuzz_harness::fmu_host::Log;
+use fuzz_harness::{check_log, check_status, euler_step, observed, MeCalls, Num, StateCalls, StateOp, Vr, When};
 use libfuzzer_sys::fuzz_target;
-use std::cell::RefCell;
 use std::ffi::{c_void, CString};
 use std::ptr;
 use target::{vr, GUID, VARIABLES};
@@ -40,7 +39,7 @@ type Ptr = *mut c_void;
 /// One FMI 3.0 instance with its logger; freed with its saved states when dropped.
 struct Fmu3 {
     c: Ptr,
-    sink: Box<RefCell<LogSink>>,
+    log: Box<Log>,
     states: Vec<Ptr>,
     errors_logged: bool,
     /// The time an ME host last set (or initialization's start).
@@ -51,14 +50,16 @@ impl Fmu3 {
     /// A new instance; Co-Simulation with `event_mode_used` must be refused (hasEventMode is
     /// false), with a logged reason, and gives None.
     fn new(name: &str, model_exchange: bool, event_mode_used: bool) -> Option<Fmu3> {
-        let sink: Box<RefCell<LogSink>> = Box::default();
-        let env = &*sink as *const RefCell<LogSink> as *mut c_void;
+        let log: Box<Log> = Box::default();
+        let env = log.environment();
+        // SAFETY: the host's fmi3LogMessageCallback, whose status is the C int of fmi3Status.
+        let logger = unsafe { std::mem::transmute::<_, fmi3::types::LogMessage>(record3 as extern "C" fn(_, _, _, _)) };
         let (name, token) = (CString::new(name).unwrap(), CString::new(GUID).unwrap());
         let (n, t) = (name.as_ptr(), token.as_ptr());
         // SAFETY: valid strings, a logger and environment that outlive the instance.
         let c = unsafe {
             match model_exchange {
-                true => api::fmi3InstantiateModelExchange(n, t, ptr::null(), false, false, env, Some(check_log3)),
+                true => api::fmi3InstantiateModelExchange(n, t, ptr::null(), false, false, env, Some(logger)),
                 false => api::fmi3InstantiateCoSimulation(
                     n,
                     t,
@@ -70,22 +71,23 @@ impl Fmu3 {
                     ptr::null(),
                     0,
                     env,
-                    Some(check_log3),
+                    Some(logger),
                     None,
                 ),
             }
         };
         if event_mode_used && !model_exchange {
-            assert!(c.is_null() && sink.borrow().errors > 0, "eventModeUsed accepted, or refused silently");
+            assert!(c.is_null() && check_log(&log, "fmi3", None) > 0, "eventModeUsed accepted, or refused silently");
             return None;
         }
         assert!(!c.is_null(), "fmi3Instantiate* refused a valid call");
-        Some(Fmu3 { c, sink, states: Vec::new(), errors_logged: true, t: 0.0 })
+        check_log(&log, "fmi3", None);
+        Some(Fmu3 { c, log, states: Vec::new(), errors_logged: true, t: 0.0 })
     }
 
     #[track_caller]
     fn check(&self, s: Status, what: &str) -> Status {
-        check_status(&self.sink, self.errors_logged, s, what)
+        check_status(&self.log, "fmi3", None, self.errors_logged, s, what)
     }
 
     /// fmi3GetFloat64 of `vrs` into exactly `nv` values; with fmi3OK all finite.
@@ -171,6 +173,7 @@ enum Op {
     EnterInitializationMode {
         start: Num,
         stop: Option<Num>,
+        tolerance: Option<Num>,
     },
     /// One of [`CALLS`].
     Call(u8),
@@ -258,10 +261,13 @@ impl Run {
         // count of 0), and states are the FMU's own unless the operation says otherwise.
         unsafe {
             match op {
-                Op::EnterInitializationMode { start, stop } => {
+                Op::EnterInitializationMode { start, stop, tolerance } => {
                     let (defined, stop) = (stop.is_some(), stop.map_or(0.0, Num::value));
-                    let s = api::fmi3EnterInitializationMode(c, false, 0.0, start.value(), defined, stop);
-                    if fmu.check(s, "fmi3EnterInitializationMode") == Status::Ok {
+                    let tolerance = fuzz_harness::tolerance(tolerance);
+                    let s = api::fmi3EnterInitializationMode(c, tolerance.0, tolerance.1, start.value(), defined, stop);
+                    let s = fmu.check(s, "fmi3EnterInitializationMode");
+                    fuzz_harness::assert_tolerance_checked(tolerance, s, "fmi3EnterInitializationMode");
+                    if s == Status::Ok {
                         fmu.t = start.value();
                     }
                 }
@@ -543,7 +549,7 @@ impl Run {
                 }
             };
             assert_eq!(s, Status::Error, "a foreign handle ({}) accepted", k % 5);
-            fmu.sink.borrow_mut().errors = 0;
+            check_log(&fmu.log, "fmi3", None);
         }
     }
 }

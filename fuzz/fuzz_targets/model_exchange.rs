@@ -73,6 +73,7 @@ enum Op {
     SetupExperiment {
         start: Num,
         stop: Option<Num>,
+        tolerance: Option<Num>,
     },
     /// One of [`CALLS`].
     Call(u8),
@@ -148,10 +149,14 @@ impl Run {
         // FMU must refuse them), and states are the FMU's own.
         unsafe {
             match op {
-                Op::SetupExperiment { start, stop } => {
+                Op::SetupExperiment { start, stop, tolerance } => {
                     let (stop_defined, stop) = (stop.is_some() as i32, stop.map_or(0.0, Num::value));
-                    let s = api::fmi2SetupExperiment(c, 0, 0.0, start.value(), stop_defined, stop);
-                    if fmu.check(s, "fmi2SetupExperiment") == Status::Ok {
+                    let tolerance = fuzz_harness::tolerance(tolerance);
+                    let s =
+                        api::fmi2SetupExperiment(c, tolerance.0 as i32, tolerance.1, start.value(), stop_defined, stop);
+                    let s = fmu.check(s, "fmi2SetupExperiment");
+                    fuzz_harness::assert_tolerance_checked(tolerance, s, "fmi2SetupExperiment");
+                    if s == Status::Ok {
                         self.t = start.value();
                     }
                 }

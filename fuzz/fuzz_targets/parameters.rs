@@ -108,7 +108,7 @@ fuzz_target!(|input: Input| {
             fmu.check(api::fmi2SetupExperiment(fmu.c, 0, 0.0, 0.0, 0, 0.0), "fmi2SetupExperiment");
             fmu.check(api::fmi2EnterInitializationMode(fmu.c), "fmi2EnterInitializationMode");
             let s = api::fmi2ExitInitializationMode(fmu.c);
-            let messages: Vec<String> = fmu.sink.borrow().messages.iter().map(|m| m.1.clone()).collect();
+            let messages: Vec<String> = fmu.messages();
             if s == Status::Error {
                 // A clear error: it names a parameter.
                 let named =
@@ -137,7 +137,7 @@ fuzz_target!(|input: Input| {
         for k in 0..steps {
             // SAFETY: a live component.
             let s = unsafe { api::fmi2DoStep(fmu.c, k as f64 * h, h, 1) };
-            let log: Vec<String> = fmu.sink.borrow().messages.iter().map(|m| m.1.clone()).collect();
+            let log: Vec<String> = fmu.messages();
             let s = fmu.check(s, "fmi2DoStep");
             // Taken: OK, or the warning that the run left the model's range (docs/validity.md).
             let left_its_range = s == Status::Warning && log.iter().any(|m| m.contains("leaves its range"));

@@ -15,17 +15,19 @@
 //! undamaged state moved to the other instance reads there as it read when it was saved.
 #![no_main]
 
-use std::cell::RefCell;
-use std::ffi::{c_char, CString};
+use std::ffi::c_char;
 use std::ptr;
 
 use arbitrary::Arbitrary;
-use fmi2::types::{CallbackFunctions, Component, FmuStatePtr, Status};
+use fmi2::types::{FmuStatePtr, Status};
 use fmi2::{Causality, ValueType, Variable};
-use fuzz_harness::{callbacks, LogSink, Num};
+use fuzz_harness::fmu_host::{FmuType, RawInstance};
+use fuzz_harness::{check_status, messages, Num, Target};
 use libfuzzer_sys::fuzz_target;
 use valve_controller::fmi2_exports as api;
 use valve_controller::package::{GUID, VARIABLES};
+
+fuzz_harness::target!(valve_controller);
 
 fn vr(name: &str) -> u32 {
     VARIABLES.iter().find(|v| v.name == name).unwrap_or_else(|| panic!("no variable {name}")).vr
@@ -47,10 +49,11 @@ enum Phase {
     Restored,
 }
 
+/// The host's instance (logging off) of ValveController, with what the target knows of it.
 struct Fmu {
-    c: Component,
-    sink: Box<RefCell<LogSink>>,
-    _callbacks: Box<CallbackFunctions>,
+    raw: RawInstance,
+    c: fuzz_harness::fmu_host::raw::Component,
+    name: String,
     /// Saved states, with what the instance read when each was saved.
     states: Vec<(FmuStatePtr, Option<Vec<f64>>)>,
     errors_logged: bool,
@@ -59,28 +62,18 @@ struct Fmu {
 
 impl Fmu {
     fn new(name: &str) -> Fmu {
-        let sink: Box<RefCell<LogSink>> = Box::default();
-        let callbacks = Box::new(callbacks(&sink));
-        let name = CString::new(name.replace('\0', "")).unwrap();
-        let guid = CString::new(GUID).unwrap();
-        // SAFETY: valid strings and callbacks that outlive the instance.
-        let c = unsafe { api::fmi2Instantiate(name.as_ptr(), 1, guid.as_ptr(), ptr::null(), &*callbacks, 0, 0) };
-        assert!(!c.is_null(), "fmi2Instantiate refused a valid call");
-        Fmu { c, sink, _callbacks: callbacks, states: Vec::new(), errors_logged: true, phase: Phase::Instantiated }
+        let name = name.replace('\0', "");
+        let raw = RawInstance::instantiate(target::Model::api(), &name, FmuType::CoSimulation, GUID, false)
+            .unwrap_or_else(|log| panic!("fmi2Instantiate refused a valid call: {log:?}"));
+        let c = raw.c;
+        Fmu { raw, c, name, states: Vec::new(), errors_logged: true, phase: Phase::Instantiated }
     }
 
     /// A defined status, an fmi2Error with a logged reason (which puts the instance in the
     /// error state); `then` is the phase a success leads to.
     #[track_caller]
     fn check(&mut self, status: Status, what: &str, then: Option<Phase>) -> Status {
-        let mut sink = self.sink.borrow_mut();
-        if status == Status::Error && self.errors_logged {
-            assert!(sink.errors > 0, "{what} returned fmi2Error without logging why");
-        }
-        assert!(status != Status::Fatal, "{what} returned {status:?}");
-        sink.errors = 0;
-        sink.messages.clear();
-        drop(sink);
+        check_status(self.raw.log_capture(), "fmi2", Some(&self.name), self.errors_logged, status, what);
         match status {
             Status::Error => self.phase = Phase::Failed,
             Status::Ok => self.phase = then.unwrap_or(self.phase),
@@ -191,12 +184,11 @@ impl Fmu {
 
 impl Drop for Fmu {
     fn drop(&mut self) {
-        // SAFETY: states and component are ours and freed once.
+        // SAFETY: the states are ours and freed once; the host frees the instance after.
         unsafe {
             for (mut s, _) in std::mem::take(&mut self.states) {
                 let _ = api::fmi2FreeFMUstate(self.c, &mut s);
             }
-            api::fmi2FreeInstance(self.c);
         }
     }
 }
@@ -237,6 +229,7 @@ enum Op {
     SetupExperiment {
         start: Num,
         stop: Option<Num>,
+        tolerance: Option<Num>,
     },
     EnterInitializationMode,
     ExitInitializationMode,
@@ -313,16 +306,18 @@ fn run(fmu: &mut Fmu, other: &mut Fmu, op: Op) {
     // SAFETY: every pointer passed below is valid for its count, and states are the FMU's own.
     unsafe {
         match op {
-            Op::SetupExperiment { start, stop } => {
+            Op::SetupExperiment { start, stop, tolerance } => {
+                let tolerance = fuzz_harness::tolerance(tolerance);
                 let s = api::fmi2SetupExperiment(
                     c,
-                    0,
-                    0.0,
+                    tolerance.0 as i32,
+                    tolerance.1,
                     start.value(),
                     stop.is_some() as i32,
                     stop.map_or(0.0, Num::value),
                 );
-                fmu.check(s, "fmi2SetupExperiment", None);
+                let s = fmu.check(s, "fmi2SetupExperiment", None);
+                fuzz_harness::assert_tolerance_checked(tolerance, s, "fmi2SetupExperiment");
             }
             Op::EnterInitializationMode => {
                 let s = api::fmi2EnterInitializationMode(c);
@@ -331,7 +326,7 @@ fn run(fmu: &mut Fmu, other: &mut Fmu, op: Op) {
             Op::ExitInitializationMode => {
                 let s = api::fmi2ExitInitializationMode(c);
                 if s == Status::Error && fmu.phase == Phase::Initializing && fmu.errors_logged {
-                    let messages: Vec<String> = fmu.sink.borrow().messages.iter().map(|m| m.1.clone()).collect();
+                    let messages: Vec<String> = messages(&fmu.raw.log());
                     let named =
                         messages.iter().any(|m| VARIABLES.iter().any(|v| m.contains(&format!("parameter {}", v.name))));
                     assert!(named, "initialization refused without naming a parameter: {messages:?}");
@@ -464,7 +459,7 @@ fn run(fmu: &mut Fmu, other: &mut Fmu, op: Op) {
                 let target: &mut Fmu = if to_other { other } else { fmu };
                 let mut restored: FmuStatePtr = ptr::null_mut();
                 let s = api::fmi2DeSerializeFMUstate(target.c, bytes.as_ptr().cast(), bytes.len(), &mut restored);
-                let messages: Vec<String> = target.sink.borrow().messages.iter().map(|m| m.1.clone()).collect();
+                let messages: Vec<String> = messages(&target.raw.log());
                 target.check(s, "fmi2DeSerializeFMUstate", None);
                 assert!(!undamaged || s == Status::Ok, "an intact state of this FMU was refused: {messages:?}");
                 if !restored.is_null() {

@@ -1,56 +1,65 @@
 //! What the fuzz targets share: an in-process FMU instance driven through the exported C
-//! functions of a model's rlib (the same code as its cdylib), a logger that checks every
-//! message, and the oracles (statuses, finite values, errors that say why).
+//! functions of a model's rlib (the same code as its cdylib) by the repository's one host
+//! (`fmu-host`: its symbol table, callbacks and log), the checks of every logged message, and
+//! the oracles (statuses, finite values, errors that say why).
 //!
 //! Each target links exactly one model crate: VehicleCargo and RoadProfile both export the
 //! `fmi2*` symbols, and one binary holding both would call whichever the linker picked. So the
 //! harness is generic over [`Target`], and `fuzz_harness::target!(model_crate)` declares, in the
 //! target itself, that model's `api` (its `fmi2_exports`), `GUID`, `VARIABLES`, `Fmu`, `vr`,
-//! `observed` and `real_parameters`.
+//! `observed` and `real_parameters`. The host's table of the model's entry points is filled
+//! from the rlib's functions (`in_process!`) instead of dlsym: a fuzz binary exports no symbols.
 
 #![allow(clippy::missing_safety_doc)]
 
-use std::cell::RefCell;
-use std::ffi::{c_char, c_int, c_void, CStr, CString};
+use std::ffi::{c_int, c_void};
 use std::marker::PhantomData;
+use std::ops::Deref;
 use std::ptr;
 
 pub use fmi2;
-use fmi2::types::{CallbackFunctions, Component, FmiString, FmuStatePtr, Logger, Real, Status};
+use fmi2::types::{FmuStatePtr, Status};
 use fmi2::{Causality, ValueType, Variable};
-
-/// The C entry points the harness itself calls, of one model crate.
-pub struct Exports {
-    pub instantiate: unsafe extern "C" fn(
-        FmiString,
-        c_int,
-        FmiString,
-        FmiString,
-        *const CallbackFunctions,
-        c_int,
-        c_int,
-    ) -> Component,
-    pub free_instance: unsafe extern "C" fn(Component),
-    pub free_fmu_state: unsafe extern "C" fn(Component, *mut FmuStatePtr) -> Status,
-    pub get_real: unsafe extern "C" fn(Component, *const u32, usize, *mut Real) -> Status,
-    pub get_integer: unsafe extern "C" fn(Component, *const u32, usize, *mut c_int) -> Status,
-    pub set_real: unsafe extern "C" fn(Component, *const u32, usize, *const Real) -> Status,
-    pub set_integer: unsafe extern "C" fn(Component, *const u32, usize, *const c_int) -> Status,
-    pub do_step: unsafe extern "C" fn(Component, Real, Real, c_int) -> Status,
-    pub get_real_status: unsafe extern "C" fn(Component, c_int, *mut Real) -> Status,
-    pub set_fmu_state: unsafe extern "C" fn(Component, FmuStatePtr) -> Status,
-    pub serialized_size: unsafe extern "C" fn(Component, FmuStatePtr, *mut usize) -> Status,
-    pub serialize: unsafe extern "C" fn(Component, FmuStatePtr, *mut c_char, usize) -> Status,
-    pub deserialize: unsafe extern "C" fn(Component, *const c_char, usize, *mut FmuStatePtr) -> Status,
-    pub directional_derivative:
-        unsafe extern "C" fn(Component, *const u32, usize, *const u32, usize, *const Real, *mut Real) -> Status,
-}
+pub use fmu_host;
+use fmu_host::raw::Api;
+use fmu_host::{FmuType, Log, LogRecord, RawInstance};
 
 /// One model under test: its interface and entry points (`target!` implements it).
 pub trait Target: 'static {
     const GUID: &'static str;
     const VARIABLES: &'static [Variable];
-    const EXPORTS: Exports;
+    /// The model's FMI 2.0 entry points, in this process, as the host's table.
+    fn api() -> Api;
+}
+
+/// The host's table of FMI 2.0 entry points from the functions of the module `$exports` (a
+/// model's `fmi2_exports`), each found by its symbol's name.
+#[macro_export]
+macro_rules! in_process {
+    ($exports:path) => {
+        $crate::in_process!(@table $exports; fmi2GetTypesPlatform fmi2GetVersion fmi2SetDebugLogging
+            fmi2Instantiate fmi2FreeInstance fmi2SetupExperiment fmi2EnterInitializationMode
+            fmi2ExitInitializationMode fmi2Terminate fmi2Reset fmi2GetReal fmi2GetInteger
+            fmi2GetBoolean fmi2GetString fmi2SetReal fmi2SetInteger fmi2SetBoolean fmi2SetString
+            fmi2GetFMUstate fmi2SetFMUstate fmi2FreeFMUstate fmi2SerializedFMUstateSize
+            fmi2SerializeFMUstate fmi2DeSerializeFMUstate fmi2GetDirectionalDerivative
+            fmi2SetRealInputDerivatives fmi2GetRealOutputDerivatives fmi2DoStep fmi2CancelStep
+            fmi2GetStatus fmi2GetRealStatus fmi2GetIntegerStatus fmi2GetBooleanStatus
+            fmi2GetStringStatus)
+    };
+    (@table $exports:path; $($name:ident)*) => {{
+        use $exports as exports;
+        let lookup = |name: &str| -> $crate::fmu_host::Result<*mut std::ffi::c_void> {
+            match name {
+                $(stringify!($name) => Ok(exports::$name as *mut std::ffi::c_void),)*
+                _ => Err(format!("the harness does not know {name}").into()),
+            }
+        };
+        // SAFETY: the functions are the model's exports of FMI 2.0's C signatures, and live
+        // as long as the process.
+        unsafe { <$crate::fmu_host::raw::Api as $crate::fmu_host::raw::Resolve>::resolve_with(&lookup) }
+            .unwrap_or_else(|error| panic!("{error}"))
+    }};
 }
 
 /// Declares, in a fuzz target, the model crate `$model` as the one under test: a module
@@ -69,22 +78,10 @@ macro_rules! target {
             impl $crate::Target for Model {
                 const GUID: &'static str = GUID;
                 const VARIABLES: &'static [$crate::fmi2::Variable] = &VARIABLES;
-                const EXPORTS: $crate::Exports = $crate::Exports {
-                    instantiate: api::fmi2Instantiate,
-                    free_instance: api::fmi2FreeInstance,
-                    free_fmu_state: api::fmi2FreeFMUstate,
-                    get_real: api::fmi2GetReal,
-                    get_integer: api::fmi2GetInteger,
-                    set_real: api::fmi2SetReal,
-                    set_integer: api::fmi2SetInteger,
-                    do_step: api::fmi2DoStep,
-                    get_real_status: api::fmi2GetRealStatus,
-                    set_fmu_state: api::fmi2SetFMUstate,
-                    serialized_size: api::fmi2SerializedFMUstateSize,
-                    serialize: api::fmi2SerializeFMUstate,
-                    deserialize: api::fmi2DeSerializeFMUstate,
-                    directional_derivative: api::fmi2GetDirectionalDerivative,
-                };
+                fn api() -> $crate::fmu_host::raw::Api {
+                    static API: std::sync::OnceLock<$crate::fmu_host::raw::Api> = std::sync::OnceLock::new();
+                    *API.get_or_init(|| $crate::in_process!($model::fmi2_exports))
+                }
             }
 
             pub type Fmu = $crate::Fmu<Model>;
@@ -107,96 +104,95 @@ macro_rules! target {
     };
 }
 
-/// What the logger saw since the last `take_log`.
-#[derive(Default)]
-pub struct LogSink {
-    pub errors: usize,
-    pub messages: Vec<(Status, String)>,
+/// fmi2Status (or fmi3Status) from a call through the host's table; any other value is a
+/// finding.
+#[track_caller]
+pub fn status(raw: c_int, what: &str) -> Status {
+    match raw {
+        0 => Status::Ok,
+        1 => Status::Warning,
+        2 => Status::Discard,
+        3 => Status::Error,
+        4 => Status::Fatal,
+        other => panic!("{what} returned the undefined status {other}"),
+    }
 }
 
-/// The FMI 2.0 logger: every message must be a format with each `%` doubled (so a printf-like
-/// host prints it verbatim and reads no argument), and pass [`record`].
-unsafe extern "C" fn check_log(
-    env: *mut c_void,
-    instance: *const c_char,
-    status: Status,
-    category: *const c_char,
-    message: *const c_char,
-) {
-    assert!(!env.is_null() && !instance.is_null() && !category.is_null() && !message.is_null());
-    let format = CStr::from_ptr(message).to_str().expect("log messages are UTF-8");
-    let mut chars = format.chars();
-    while let Some(c) = chars.next() {
-        if c == '%' {
-            assert_eq!(chars.next(), Some('%'), "an undoubled % in the log format {format:?}");
+/// Checks every message `log` holds and forgets them; returns how many were errors. Each must
+/// name its category; under FMI 2.0 (`instance` given) come with the instance's name and be a
+/// format with each `%` doubled (so a printf-like host prints it verbatim and reads no
+/// argument); a warning or an error must start with the name of the function that failed (of
+/// the standard `prefix`).
+#[track_caller]
+pub fn check_log(log: &Log, prefix: &str, instance: Option<&str>) -> usize {
+    let records = log.records();
+    log.clear();
+    records.iter().map(|r| check_record(r, prefix, instance)).filter(|&error| error).count()
+}
+
+/// One message's checks (see `check_log`); whether it is an error.
+#[track_caller]
+fn check_record(r: &LogRecord, prefix: &str, instance: Option<&str>) -> bool {
+    use fmu_host::Status as Logged;
+    assert!(!r.category.is_empty(), "a message without a category: {r:?}");
+    assert!(!r.format.contains(char::REPLACEMENT_CHARACTER), "a log message that is not UTF-8: {r:?}");
+    if let Some(name) = instance {
+        assert_eq!(r.instance_name, name, "a message for another instance name");
+        let mut chars = r.format.chars();
+        while let Some(c) = chars.next() {
+            if c == '%' {
+                assert_eq!(chars.next(), Some('%'), "an undoubled % in the log format {:?}", r.format);
+            }
         }
     }
-    record(&*(env as *const RefCell<LogSink>), status, &format.replace("%%", "%"), "fmi2");
-}
-
-/// The FMI 3.0 logger (fmi3LogMessageCallback: plain text, no format), for
-/// fmi3Instantiate*'s `logMessage` with a `RefCell<LogSink>` as the instance environment.
-pub unsafe extern "C" fn check_log3(env: *mut c_void, status: Status, category: *const c_char, message: *const c_char) {
-    assert!(!env.is_null() && !category.is_null() && !message.is_null());
-    let text = CStr::from_ptr(message).to_str().expect("log messages are UTF-8");
-    record(&*(env as *const RefCell<LogSink>), status, text, "fmi3");
-}
-
-/// Keeps one message; a warning or an error must start with the name of the function that
-/// failed (of the standard `prefix`).
-fn record(sink: &RefCell<LogSink>, status: Status, text: &str, prefix: &str) {
-    if matches!(status, Status::Error | Status::Warning | Status::Fatal) {
+    if matches!(r.status, Logged::Error | Logged::Warning | Logged::Fatal) {
+        let (status, text) = (r.status, &r.message);
         assert!(text.starts_with(prefix) && text.contains(": "), "a {status:?} that names no function: {text:?}");
     }
-    let mut sink = sink.borrow_mut();
-    if status == Status::Error {
-        sink.errors += 1;
-    }
-    if sink.messages.len() < 64 {
-        sink.messages.push((status, text.to_string()));
-    }
+    r.status == Logged::Error
 }
 
-/// Checks a call's status: a defined one (no Fatal, no Pending), and an Error with a logged
-/// reason unless the host switched logging off; then forgets the call's messages.
+/// Checks a call's status: a defined one (no Fatal), and an Error with a logged reason unless
+/// the host switched logging off; and every message since the last check (`check_log`).
 #[track_caller]
-pub fn check_status(sink: &RefCell<LogSink>, errors_logged: bool, status: Status, what: &str) -> Status {
-    let mut sink = sink.borrow_mut();
+pub fn check_status(
+    log: &Log,
+    prefix: &str,
+    instance: Option<&str>,
+    errors_logged: bool,
+    status: Status,
+    what: &str,
+) -> Status {
+    let errors = check_log(log, prefix, instance);
     if status == Status::Error && errors_logged {
-        assert!(sink.errors > 0, "{what} returned Error without logging why");
+        assert!(errors > 0, "{what} returned Error without logging why");
     }
     assert!(status != Status::Fatal, "{what} returned {status:?}");
-    sink.errors = 0;
-    sink.messages.clear();
     status
 }
 
-pub fn callbacks(sink: &RefCell<LogSink>) -> CallbackFunctions {
-    // SAFETY: the FMU passes no variadic arguments (it formats messages itself), so a logger
-    // declared with exactly the five fixed parameters receives all there is, as in C hosts.
-    let logger: Logger = unsafe {
-        std::mem::transmute::<unsafe extern "C" fn(_, _, _, _, _), Logger>(
-            check_log as unsafe extern "C" fn(_, _, _, _, _),
-        )
-    };
-    CallbackFunctions {
-        logger: Some(logger),
-        allocate_memory: None,
-        free_memory: None,
-        step_finished: None,
-        component_environment: sink as *const RefCell<LogSink> as *mut c_void,
-    }
+/// The texts of the messages since the last check.
+pub fn messages(log: &[LogRecord]) -> Vec<String> {
+    log.iter().map(|r| r.message.clone()).collect()
 }
 
-/// One instance of model `M` with its logger; freed (with its saved states) when dropped.
+/// One instance of model `M` through the host (its callbacks and log, logging off, as a
+/// plain importer leaves it); freed (with its saved states) when dropped.
 pub struct Fmu<M: Target> {
-    pub c: Component,
-    pub sink: Box<RefCell<LogSink>>,
-    _callbacks: Box<CallbackFunctions>,
+    raw: RawInstance,
+    name: String,
     pub states: Vec<FmuStatePtr>,
     /// Errors must be logged unless the fuzzer switched a log category off.
     pub errors_logged: bool,
     model: PhantomData<M>,
+}
+
+/// The host's instance: its table (`api`), component (`c`) and `log`.
+impl<M: Target> Deref for Fmu<M> {
+    type Target = RawInstance;
+    fn deref(&self) -> &RawInstance {
+        &self.raw
+    }
 }
 
 impl<M: Target> Fmu<M> {
@@ -207,49 +203,52 @@ impl<M: Target> Fmu<M> {
 
     /// An instance of `fmu_type` (0 Model Exchange, 1 Co-Simulation).
     pub fn with_type(name: &str, fmu_type: c_int) -> Fmu<M> {
-        let sink: Box<RefCell<LogSink>> = Box::default();
-        let callbacks = Box::new(callbacks(&sink));
-        let name = CString::new(name.replace('\0', "")).unwrap();
-        let guid = CString::new(M::GUID).unwrap();
-        // SAFETY: valid strings and callbacks that outlive the instance.
-        let c =
-            unsafe { (M::EXPORTS.instantiate)(name.as_ptr(), fmu_type, guid.as_ptr(), ptr::null(), &*callbacks, 0, 0) };
-        assert!(!c.is_null(), "fmi2Instantiate refused a valid call");
-        Fmu { c, sink, _callbacks: callbacks, states: Vec::new(), errors_logged: true, model: PhantomData }
+        let name = name.replace('\0', "");
+        let fmu_type = if fmu_type == 0 { FmuType::ModelExchange } else { FmuType::CoSimulation };
+        let raw = RawInstance::instantiate(M::api(), &name, fmu_type, M::GUID, false)
+            .unwrap_or_else(|log| panic!("fmi2Instantiate refused a valid call: {log:?}"));
+        let fmu = Fmu { raw, name, states: Vec::new(), errors_logged: true, model: PhantomData };
+        check_log(fmu.raw.log_capture(), "fmi2", Some(&fmu.name));
+        fmu
     }
 
-    /// Checks a call's status: see [`check_status`].
+    /// Checks a call's status and its messages: see [`check_status`].
     #[track_caller]
     pub fn check(&self, status: Status, what: &str) -> Status {
-        check_status(&self.sink, self.errors_logged, status, what)
+        check_status(self.raw.log_capture(), "fmi2", Some(&self.name), self.errors_logged, status, what)
+    }
+
+    /// What the FMU logged since the last check.
+    pub fn messages(&self) -> Vec<String> {
+        messages(&self.log())
     }
 
     pub fn get_real(&self, vrs: &[u32]) -> (Status, Vec<f64>) {
         let mut values = vec![f64::NAN; vrs.len()];
         // SAFETY: both arrays hold vrs.len() elements.
-        let s = unsafe { (M::EXPORTS.get_real)(self.c, vrs.as_ptr(), vrs.len(), values.as_mut_ptr()) };
-        (self.check(s, "fmi2GetReal"), values)
+        let s = unsafe { (self.api.get_real)(self.c, vrs.as_ptr(), vrs.len(), values.as_mut_ptr()) };
+        (self.check(status(s, "fmi2GetReal"), "fmi2GetReal"), values)
     }
 
     pub fn get_integer(&self, vrs: &[u32]) -> (Status, Vec<i32>) {
         let mut values = vec![0; vrs.len()];
         // SAFETY: both arrays hold vrs.len() elements.
-        let s = unsafe { (M::EXPORTS.get_integer)(self.c, vrs.as_ptr(), vrs.len(), values.as_mut_ptr()) };
-        (self.check(s, "fmi2GetInteger"), values)
+        let s = unsafe { (self.api.get_integer)(self.c, vrs.as_ptr(), vrs.len(), values.as_mut_ptr()) };
+        (self.check(status(s, "fmi2GetInteger"), "fmi2GetInteger"), values)
     }
 
     pub fn set_real(&self, vrs: &[u32], values: &[f64]) -> Status {
         let n = vrs.len().min(values.len());
         // SAFETY: both arrays hold at least n elements.
-        let s = unsafe { (M::EXPORTS.set_real)(self.c, vrs.as_ptr(), n, values.as_ptr()) };
-        self.check(s, "fmi2SetReal")
+        let s = unsafe { (self.api.set_real)(self.c, vrs.as_ptr(), n, values.as_ptr()) };
+        self.check(status(s, "fmi2SetReal"), "fmi2SetReal")
     }
 
     pub fn set_integer(&self, vrs: &[u32], values: &[i32]) -> Status {
         let n = vrs.len().min(values.len());
         // SAFETY: both arrays hold at least n elements.
-        let s = unsafe { (M::EXPORTS.set_integer)(self.c, vrs.as_ptr(), n, values.as_ptr()) };
-        self.check(s, "fmi2SetInteger")
+        let s = unsafe { (self.api.set_integer)(self.c, vrs.as_ptr(), n, values.as_ptr()) };
+        self.check(status(s, "fmi2SetInteger"), "fmi2SetInteger")
     }
 
     /// fmi2GetDirectionalDerivative of `unknowns` for the seeds `dv` on `knowns`; with fmi2OK
@@ -261,9 +260,10 @@ impl<M: Target> Fmu<M> {
         let n = knowns.len().min(dv.len());
         // SAFETY: each array holds the count passed with it.
         let s = unsafe {
-            (M::EXPORTS.directional_derivative)(self.c, u, unknowns.len(), k, n, dv.as_ptr(), out.as_mut_ptr())
+            (self.api.get_directional_derivative)(self.c, u, unknowns.len(), k, n, dv.as_ptr(), out.as_mut_ptr())
         };
-        let s = self.check(s, "fmi2GetDirectionalDerivative");
+        let what = "fmi2GetDirectionalDerivative";
+        let s = self.check(status(s, what), what);
         if s == Status::Ok {
             assert!(out.iter().all(|v| v.is_finite()), "directional derivative {out:?} for {dv:?}");
         }
@@ -272,18 +272,18 @@ impl<M: Target> Fmu<M> {
 
     pub fn do_step(&self, t: f64, h: f64) -> Status {
         // SAFETY: a live component.
-        let s = unsafe { (M::EXPORTS.do_step)(self.c, t, h, 1) };
-        self.check(s, "fmi2DoStep")
+        let s = unsafe { (self.api.do_step)(self.c, t, h, 1) };
+        self.check(status(s, "fmi2DoStep"), "fmi2DoStep")
     }
 
     /// The FMU's current time, when it may be asked (after initialization).
     pub fn time(&self) -> Option<f64> {
         let mut t = f64::NAN;
         // SAFETY: a live component and a valid out-pointer.
-        let s = unsafe { (M::EXPORTS.get_real_status)(self.c, 2, &mut t) };
+        let s = unsafe { (self.api.get_real_status)(self.c, 2, &mut t) };
         // Refused outside stepComplete/terminated: that error is expected, not a finding.
-        self.sink.borrow_mut().errors = 0;
-        (s == Status::Ok).then_some(t)
+        check_log(self.raw.log_capture(), "fmi2", Some(&self.name));
+        (status(s, "fmi2GetRealStatus") == Status::Ok).then_some(t)
     }
 
     /// Every output and local, and the calculated parameters: when the read succeeds, all finite.
@@ -310,16 +310,16 @@ impl<M: Target> Fmu<M> {
         target: &Fmu<M>,
     ) -> bool {
         let mut size = 0usize;
+        let checked = |fmu: &Fmu<M>, s: c_int, what: &str| fmu.check(status(s, what), what);
         // SAFETY: our live component and state, and buffers of the sizes passed.
         unsafe {
-            if self.check((M::EXPORTS.serialized_size)(self.c, state, &mut size), "fmi2SerializedFMUstateSize")
-                != Status::Ok
-            {
+            let what = "fmi2SerializedFMUstateSize";
+            if checked(self, (self.api.serialized_fmu_state_size)(self.c, state, &mut size), what) != Status::Ok {
                 return false;
             }
             let mut bytes = vec![0u8; size];
-            let s = (M::EXPORTS.serialize)(self.c, state, bytes.as_mut_ptr().cast(), size);
-            if self.check(s, "fmi2SerializeFMUstate") != Status::Ok {
+            let s = (self.api.serialize_fmu_state)(self.c, state, bytes.as_mut_ptr().cast(), size);
+            if checked(self, s, "fmi2SerializeFMUstate") != Status::Ok {
                 return false;
             }
             let intact = bytes.clone();
@@ -333,17 +333,17 @@ impl<M: Target> Fmu<M> {
                 bytes.truncate(n as usize);
             }
             let mut restored: FmuStatePtr = ptr::null_mut();
-            let s = (M::EXPORTS.deserialize)(target.c, bytes.as_ptr().cast(), bytes.len(), &mut restored);
-            let s = target.check(s, "fmi2DeSerializeFMUstate");
+            let s = (self.api.deserialize_fmu_state)(target.c, bytes.as_ptr().cast(), bytes.len(), &mut restored);
+            let s = checked(target, s, "fmi2DeSerializeFMUstate");
             if bytes == intact {
                 assert_eq!(s, Status::Ok, "an intact serialized state was refused");
             }
             if restored.is_null() {
                 return false;
             }
-            target.check((M::EXPORTS.set_fmu_state)(target.c, restored), "fmi2SetFMUstate");
+            checked(target, (self.api.set_fmu_state)(target.c, restored), "fmi2SetFMUstate");
             target.assert_observations_finite("a deserialized state");
-            target.check((M::EXPORTS.free_fmu_state)(target.c, &mut restored), "fmi2FreeFMUstate");
+            checked(target, (self.api.free_fmu_state)(target.c, &mut restored), "fmi2FreeFMUstate");
             true
         }
     }
@@ -351,12 +351,11 @@ impl<M: Target> Fmu<M> {
 
 impl<M: Target> Drop for Fmu<M> {
     fn drop(&mut self) {
-        // SAFETY: states and component are ours and freed once.
+        // SAFETY: the states are ours and freed once; the host frees the instance after.
         unsafe {
             for mut s in std::mem::take(&mut self.states) {
-                let _ = (M::EXPORTS.free_fmu_state)(self.c, &mut s);
+                let _ = (self.api.free_fmu_state)(self.c, &mut s);
             }
-            (M::EXPORTS.free_instance)(self.c);
         }
     }
 }
@@ -488,6 +487,21 @@ pub fn euler_step(calls: &MeCalls, nx: usize, t: &mut f64, h: f64) -> bool {
     x.iter_mut().zip(&dx).for_each(|(x, dx)| *x += h * dx);
     // A completed step may warn that the model left its range (docs/validity.md): still taken.
     (calls.set_states)(&x) == Status::Ok && matches!((calls.completed)(), Status::Ok | Status::Warning)
+}
+
+/// A fuzzed tolerance of fmi2SetupExperiment or fmi3EnterInitializationMode: whether it is
+/// defined, and its value (any number, NaN, −1 and ±inf included).
+pub fn tolerance(tolerance: Option<Num>) -> (bool, f64) {
+    (tolerance.is_some(), tolerance.map_or(0.0, Num::value))
+}
+
+/// A defined tolerance that is no positive finite number is refused, in any state (it was
+/// taken silently); `status` is the call's.
+#[track_caller]
+pub fn assert_tolerance_checked((defined, tolerance): (bool, f64), status: Status, what: &str) {
+    if defined && !(tolerance.is_finite() && tolerance > 0.0) {
+        assert_eq!(status, Status::Error, "{what} took the tolerance {tolerance}");
+    }
 }
 
 /// A time for a call that takes one: the FMU's own, an offset from it, or anything.
