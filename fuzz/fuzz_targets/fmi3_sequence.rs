@@ -53,7 +53,8 @@ impl Fmu3 {
         let log: Box<Log> = Box::default();
         let env = log.environment();
         // SAFETY: the host's fmi3LogMessageCallback, whose status is the C int of fmi3Status.
-        let logger = unsafe { std::mem::transmute::<_, fmi3::types::LogMessage>(record3 as extern "C" fn(_, _, _, _)) };
+        let logger =
+            unsafe { std::mem::transmute::<_, fmi3::types::LogMessage>(record3 as unsafe extern "C" fn(_, _, _, _)) };
         let (name, token) = (CString::new(name).unwrap(), CString::new(GUID).unwrap());
         let (n, t) = (name.as_ptr(), token.as_ptr());
         // SAFETY: valid strings, a logger and environment that outlive the instance.

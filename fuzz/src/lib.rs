@@ -17,12 +17,15 @@ use std::marker::PhantomData;
 use std::ops::Deref;
 use std::ptr;
 
+mod inputs;
+
 pub use fmi2;
 use fmi2::types::{FmuStatePtr, Status};
 use fmi2::{Causality, ValueType, Variable};
 pub use fmu_host;
 use fmu_host::raw::Api;
 use fmu_host::{FmuType, Log, LogRecord, RawInstance};
+pub use inputs::{assert_tolerance_checked, tolerance, Num, Vr, When};
 
 /// One model under test: its interface and entry points (`target!` implements it).
 pub trait Target: 'static {
@@ -119,7 +122,7 @@ pub fn status(raw: c_int, what: &str) -> Status {
 }
 
 /// Checks every message `log` holds and forgets them; returns how many were errors. Each must
-/// name its category; under FMI 2.0 (`instance` given) come with the instance's name and be a
+/// have a text and name its category; under FMI 2.0 (`instance` given) come with the instance's name and be a
 /// format with each `%` doubled (so a printf-like host prints it verbatim and reads no
 /// argument); a warning or an error must start with the name of the function that failed (of
 /// the standard `prefix`).
@@ -134,7 +137,7 @@ pub fn check_log(log: &Log, prefix: &str, instance: Option<&str>) -> usize {
 #[track_caller]
 fn check_record(r: &LogRecord, prefix: &str, instance: Option<&str>) -> bool {
     use fmu_host::Status as Logged;
-    assert!(!r.category.is_empty(), "a message without a category: {r:?}");
+    assert!(!r.category.is_empty() && !r.format.is_empty(), "a message without a category or a text: {r:?}");
     assert!(!r.format.contains(char::REPLACEMENT_CHARACTER), "a log message that is not UTF-8: {r:?}");
     if let Some(name) = instance {
         assert_eq!(r.instance_name, name, "a message for another instance name");
@@ -383,23 +386,6 @@ pub fn real_parameters(variables: &[Variable]) -> Vec<(u32, f64, f64)> {
         .collect()
 }
 
-/// A value reference: mostly one of the model's, sometimes anything.
-#[derive(arbitrary::Arbitrary, Debug, Clone, Copy)]
-pub enum Vr {
-    Known(u8),
-    Any(u32),
-}
-
-impl Vr {
-    /// The value reference, with `n` the number of the model's variables.
-    pub fn get(self, n: usize) -> u32 {
-        match self {
-            Vr::Known(i) => i as u32 % n as u32,
-            Vr::Any(v) => v,
-        }
-    }
-}
-
 /// What a target does with FMU states: save one (into slot `k % 4` when `k & 0x80` reuses it),
 /// restore, free, or serialize one, damage it (`flips` xor bytes, then `truncate`) and
 /// deserialize it into instance `to` (the target says which).
@@ -487,72 +473,4 @@ pub fn euler_step(calls: &MeCalls, nx: usize, t: &mut f64, h: f64) -> bool {
     x.iter_mut().zip(&dx).for_each(|(x, dx)| *x += h * dx);
     // A completed step may warn that the model left its range (docs/validity.md): still taken.
     (calls.set_states)(&x) == Status::Ok && matches!((calls.completed)(), Status::Ok | Status::Warning)
-}
-
-/// A fuzzed tolerance of fmi2SetupExperiment or fmi3EnterInitializationMode: whether it is
-/// defined, and its value (any number, NaN, −1 and ±inf included).
-pub fn tolerance(tolerance: Option<Num>) -> (bool, f64) {
-    (tolerance.is_some(), tolerance.map_or(0.0, Num::value))
-}
-
-/// A defined tolerance that is no positive finite number is refused, in any state (it was
-/// taken silently); `status` is the call's.
-#[track_caller]
-pub fn assert_tolerance_checked((defined, tolerance): (bool, f64), status: Status, what: &str) {
-    if defined && !(tolerance.is_finite() && tolerance > 0.0) {
-        assert_eq!(status, Status::Error, "{what} took the tolerance {tolerance}");
-    }
-}
-
-/// A time for a call that takes one: the FMU's own, an offset from it, or anything.
-#[derive(arbitrary::Arbitrary, Debug, Clone, Copy)]
-pub enum When {
-    Now,
-    NowPlus(Num),
-    Absolute(Num),
-}
-
-impl When {
-    pub fn at(self, now: f64) -> f64 {
-        match self {
-            When::Now => now,
-            When::NowPlus(d) => now + d.value(),
-            When::Absolute(t) => t.value(),
-        }
-    }
-}
-
-/// A fuzzed number: raw bits, the specials, or a value spread over many decades.
-#[derive(arbitrary::Arbitrary, Debug, Clone, Copy)]
-pub enum Num {
-    Bits(u64),
-    Nan,
-    Inf,
-    NegInf,
-    Zero,
-    NegZero,
-    /// sign · mantissa/65535 · 10^exponent, exponent in −12..=12 (and rarely beyond).
-    Decades(bool, u16, i8),
-}
-
-impl Num {
-    pub fn value(self) -> f64 {
-        match self {
-            Num::Bits(b) => f64::from_bits(b),
-            Num::Nan => f64::NAN,
-            Num::Inf => f64::INFINITY,
-            Num::NegInf => f64::NEG_INFINITY,
-            Num::Zero => 0.0,
-            Num::NegZero => -0.0,
-            Num::Decades(negative, mantissa, exponent) => {
-                let exponent = if exponent.unsigned_abs() > 100 { exponent as i32 * 3 } else { exponent as i32 % 13 };
-                let v = (mantissa as f64 / 65535.0) * 10f64.powi(exponent);
-                if negative {
-                    -v
-                } else {
-                    v
-                }
-            }
-        }
-    }
 }

@@ -1,13 +1,14 @@
 //! The tasks behind `cargo xtask …` and what they are built on. A library so that the
-//! integration tests can reuse the FMI host.
+//! integration tests can reuse what the tasks run on (the FMI host among it).
 //!
 //! Two layers, imports pointing down only (`tests::lower_modules_use_no_task` checks it):
 //! - `tasks`: one module per task (fmu, simulate, test, bench, paper, picture, sweep, bump,
 //!   liftoff, ssp, semi_active, validity, win64);
 //! - below them, what several tasks share: `archive` (packing, reading and unpacking FMUs and
-//!   the SSPs), `python` (the harness venv), `host` (the FMI host), `cosim` (a co-simulation
-//!   master on it: the road, VehicleCargo and ValveController), `model` (the FMU's variables),
-//!   `units` (their units and the display unit g), `paths` and `command`.
+//!   the SSPs), `python` (the harness venv), `host` (the FMI host: the `fmu-host` crate, which
+//!   the fuzz harness shares), `cosim` (a co-simulation master on it: the road, VehicleCargo
+//!   and ValveController), `model` (the FMU's variables), `units` (their units and the display
+//!   unit g), `paths` and `command`.
 
 pub mod archive;
 pub mod command;
