@@ -4,8 +4,7 @@
 use std::ffi::{c_char, c_int, CString};
 use std::fmt;
 
-use super::log::{callbacks, Log};
-use super::{Callbacks, FmuType, Instance, Library, LogRecord, Status};
+use super::{Callbacks, FmuType, Instance, Library, LogRecord, RawInstance, Status};
 use crate::Result;
 
 /// The arguments of fmi2Instantiate, including ones a well-behaved importer never passes.
@@ -53,42 +52,20 @@ impl<'lib> Instance<'lib> {
         )
     }
 
-    /// fmi2Instantiate with arbitrary arguments. The strings passed are overwritten after the
-    /// call, so an FMU that keeps our pointers instead of copying shows it in its log.
+    /// fmi2Instantiate with arbitrary arguments (`RawInstance::instantiate_with`).
     pub fn instantiate_with(
         library: &'lib Library,
         arguments: &Instantiation,
     ) -> std::result::Result<Instance<'lib>, Rejected> {
-        let log: Box<Log> = Box::default();
-        let callbacks = Box::new(callbacks(&log, arguments.callbacks == Callbacks::Complete));
-        let mut name = arguments.name.map(c_bytes);
-        let mut guid = c_bytes(arguments.guid);
-        // SAFETY: the strings are NUL-terminated and live through the call; the callbacks and
-        // the log sink live as long as the returned instance.
-        let component = unsafe {
-            (library.api.instantiate)(
-                name.as_ref().map_or(std::ptr::null(), |name| name.as_ptr().cast()),
-                arguments.fmu_type as c_int,
-                guid.as_ptr().cast(),
-                std::ptr::null(),
-                match arguments.callbacks {
-                    Callbacks::Null => std::ptr::null(),
-                    _ => &*callbacks,
-                },
-                0,
-                c_int::from(arguments.logging_on),
-            )
-        };
-        name.iter_mut().chain([&mut guid]).for_each(|bytes| scrub(bytes));
-        if component.is_null() {
-            return Err(Rejected { log: log.records() });
+        match RawInstance::instantiate_with(library.api, arguments) {
+            Ok(raw) => Ok(Instance { library, raw, printed: Default::default() }),
+            Err(log) => Err(Rejected { log }),
         }
-        Ok(Instance { library, component, log, printed: Default::default(), _callbacks: callbacks })
     }
 
     /// Everything the FMU logged for this instance so far.
     pub fn log(&self) -> Vec<LogRecord> {
-        self.log.records()
+        self.raw.log()
     }
 
     /// `Ok` for fmi2OK, and for fmi2Warning after printing the FMU's new warnings to stderr (the
@@ -116,7 +93,7 @@ impl<'lib> Instance<'lib> {
         // SAFETY: a live component; plain values.
         Status::from_raw(unsafe {
             (self.library.api.setup_experiment)(
-                self.component,
+                self.raw.c,
                 c_int::from(tolerance.is_some()),
                 tolerance.unwrap_or(0.0),
                 start,
@@ -128,22 +105,22 @@ impl<'lib> Instance<'lib> {
 
     pub fn enter_initialization_mode(&mut self) -> Status {
         // SAFETY: a live component.
-        Status::from_raw(unsafe { (self.library.api.enter_initialization_mode)(self.component) })
+        Status::from_raw(unsafe { (self.library.api.enter_initialization_mode)(self.raw.c) })
     }
 
     pub fn exit_initialization_mode(&mut self) -> Status {
         // SAFETY: a live component.
-        Status::from_raw(unsafe { (self.library.api.exit_initialization_mode)(self.component) })
+        Status::from_raw(unsafe { (self.library.api.exit_initialization_mode)(self.raw.c) })
     }
 
     pub fn terminate(&mut self) -> Status {
         // SAFETY: a live component.
-        Status::from_raw(unsafe { (self.library.api.terminate)(self.component) })
+        Status::from_raw(unsafe { (self.library.api.terminate)(self.raw.c) })
     }
 
     pub fn reset(&mut self) -> Status {
         // SAFETY: a live component.
-        Status::from_raw(unsafe { (self.library.api.reset)(self.component) })
+        Status::from_raw(unsafe { (self.library.api.reset)(self.raw.c) })
     }
 
     /// fmi2SetDebugLogging; no categories means every category.
@@ -153,18 +130,7 @@ impl<'lib> Instance<'lib> {
         let pointers: Vec<*const c_char> = owned.iter().map(|name| name.as_ptr()).collect();
         // SAFETY: `pointers` holds pointers.len() C strings that live through the call.
         Status::from_raw(unsafe {
-            (self.library.api.set_debug_logging)(self.component, c_int::from(on), pointers.len(), pointers.as_ptr())
+            (self.library.api.set_debug_logging)(self.raw.c, c_int::from(on), pointers.len(), pointers.as_ptr())
         })
     }
-}
-
-/// `text` as a NUL-terminated buffer; an interior NUL is a caller bug.
-fn c_bytes(text: &str) -> Vec<u8> {
-    CString::new(text).expect("FMI strings have no NUL").into_bytes_with_nul()
-}
-
-/// Overwrites a C string we lent to the FMU, keeping its terminator.
-fn scrub(bytes: &mut [u8]) {
-    let end = bytes.len() - 1;
-    bytes[..end].fill(b'#');
 }

@@ -24,7 +24,7 @@ use std::path::Path;
 
 pub use instance::{Instantiation, Rejected};
 pub use log::{Log, LogRecord};
-use raw::{text, Api, CallbackFunctions, Component, FmuStatePointer, ModelExchangeApi};
+use raw::{text, Api, FmuStatePointer, ModelExchangeApi};
 pub use raw::{EventInfo, FMI2_FUNCTIONS, FMI2_ME_FUNCTIONS};
 pub use raw_instance::{RawInstance, RawInstance3};
 
@@ -133,17 +133,8 @@ impl Drop for Library {
 /// One FMU instance; fmi2FreeInstance when dropped.
 pub struct Instance<'lib> {
     library: &'lib Library,
-    component: Component,
-    log: Box<Log>,
+    /// The component with its callbacks and log (it frees the component when dropped).
+    raw: RawInstance,
     /// How many of the log's records `check` has printed (each warning is printed once).
     printed: std::cell::Cell<usize>,
-    // Kept alive for the instance's lifetime: the FMU may hold on to the pointer.
-    _callbacks: Box<CallbackFunctions>,
-}
-
-impl Drop for Instance<'_> {
-    fn drop(&mut self) {
-        // SAFETY: the component came from fmi2Instantiate and is freed exactly once.
-        unsafe { (self.library.api.free_instance)(self.component) };
-    }
 }

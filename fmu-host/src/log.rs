@@ -49,7 +49,10 @@ impl Log {
 
 /// The FMI 2.0 logger (declared without the variadic tail: the FMU formats its messages itself
 /// and passes no arguments); the environment is a [`Log`], or NULL (then nothing is kept).
-pub extern "C" fn record(
+///
+/// # Safety
+/// The environment is NULL or a live `Log`; the strings are NULL or C strings.
+pub unsafe extern "C" fn record(
     environment: *mut c_void,
     instance_name: *const c_char,
     status: c_int,
@@ -59,8 +62,7 @@ pub extern "C" fn record(
     if environment.is_null() {
         return;
     }
-    // SAFETY: the environment is a Log that outlives the instance; the strings come from the
-    // FMU as C strings or NULL.
+    // SAFETY: the caller's promise: a live Log, C strings or NULL.
     unsafe {
         let format = text(message);
         let record = LogRecord {
@@ -75,11 +77,19 @@ pub extern "C" fn record(
 }
 
 /// fmi3LogMessageCallback (plain text, no format); the environment is a [`Log`], or NULL.
-pub extern "C" fn record3(environment: *mut c_void, status: i32, category: *const c_char, message: *const c_char) {
+///
+/// # Safety
+/// As for [`record`].
+pub unsafe extern "C" fn record3(
+    environment: *mut c_void,
+    status: i32,
+    category: *const c_char,
+    message: *const c_char,
+) {
     if environment.is_null() {
         return;
     }
-    // SAFETY: as for `record`.
+    // SAFETY: the caller's promise, as for `record`.
     unsafe {
         let message = text(message);
         let record = LogRecord {

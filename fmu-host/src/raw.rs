@@ -11,7 +11,7 @@ use crate::Result;
 pub type Component = *mut c_void;
 pub type FmuStatePointer = *mut c_void;
 /// Declared without the variadic tail: the FMU never passes variadic arguments.
-pub type Logger = extern "C" fn(*mut c_void, *const c_char, c_int, *const c_char, *const c_char);
+pub type Logger = unsafe extern "C" fn(*mut c_void, *const c_char, c_int, *const c_char, *const c_char);
 
 /// fmi2CallbackFunctions; only the FMU reads it.
 #[repr(C)]

@@ -7,7 +7,7 @@ use std::ptr;
 pub type Instance = *mut c_void;
 pub type FmuState = *mut c_void;
 /// fmi3LogMessageCallback: environment, status, category, message.
-pub type LogMessage = extern "C" fn(*mut c_void, i32, *const c_char, *const c_char);
+pub type LogMessage = unsafe extern "C" fn(*mut c_void, i32, *const c_char, *const c_char);
 
 /// Every function of fmi3Functions.h: what the library exports (the win64 check wants exactly
 /// these beside FMI 2.0's for a crate with FMI 3.0).

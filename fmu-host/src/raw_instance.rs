@@ -8,7 +8,7 @@ use std::ffi::{c_int, CString};
 use super::log::{callbacks, record3, Log, LogRecord};
 use super::raw::{Api, CallbackFunctions, Component};
 use super::raw3::{self, Api3};
-use super::FmuType;
+use super::{Callbacks, FmuType, Instantiation};
 
 /// An FMI 2.0 instance; fmi2FreeInstance when dropped.
 pub struct RawInstance {
@@ -31,22 +31,35 @@ impl RawInstance {
         guid: &str,
         logging_on: bool,
     ) -> Result<RawInstance, Vec<LogRecord>> {
+        let callbacks = Callbacks::Complete;
+        RawInstance::instantiate_with(api, &Instantiation { name: Some(name), fmu_type, guid, callbacks, logging_on })
+    }
+
+    /// fmi2Instantiate with arbitrary arguments (not visible), or what the FMU logged about
+    /// refusing. The strings passed are overwritten after the call, so an FMU that keeps our
+    /// pointers instead of copying shows it in its log.
+    pub fn instantiate_with(api: Api, arguments: &Instantiation) -> Result<RawInstance, Vec<LogRecord>> {
         let log: Box<Log> = Box::default();
-        let callbacks = Box::new(callbacks(&log, true));
-        let (name, guid) = (CString::new(name).expect("no NUL"), CString::new(guid).expect("no NUL"));
-        // SAFETY: C strings that live through the call; the callbacks and the log outlive the
-        // instance.
+        let callbacks = Box::new(callbacks(&log, arguments.callbacks == Callbacks::Complete));
+        let mut name = arguments.name.map(c_bytes);
+        let mut guid = c_bytes(arguments.guid);
+        // SAFETY: the strings are NUL-terminated and live through the call; the callbacks and
+        // the log live as long as the returned instance.
         let c = unsafe {
             (api.instantiate)(
-                name.as_ptr(),
-                fmu_type as c_int,
-                guid.as_ptr(),
+                name.as_ref().map_or(std::ptr::null(), |name| name.as_ptr().cast()),
+                arguments.fmu_type as c_int,
+                guid.as_ptr().cast(),
                 std::ptr::null(),
-                &*callbacks,
+                match arguments.callbacks {
+                    Callbacks::Null => std::ptr::null(),
+                    _ => &*callbacks,
+                },
                 0,
-                c_int::from(logging_on),
+                c_int::from(arguments.logging_on),
             )
         };
+        name.iter_mut().chain([&mut guid]).for_each(|bytes| scrub(bytes));
         match c.is_null() {
             true => Err(log.records()),
             false => Ok(RawInstance { api, c, log, _callbacks: callbacks }),
@@ -147,4 +160,15 @@ impl Drop for RawInstance3 {
         // SAFETY: made by fmi3Instantiate…, freed once.
         unsafe { (self.api.free_instance)(self.i) };
     }
+}
+
+/// `text` as a NUL-terminated buffer; an interior NUL is a caller bug.
+fn c_bytes(text: &str) -> Vec<u8> {
+    CString::new(text).expect("FMI strings have no NUL").into_bytes_with_nul()
+}
+
+/// Overwrites a C string we lent to the FMU, keeping its terminator.
+fn scrub(bytes: &mut [u8]) {
+    let end = bytes.len() - 1;
+    bytes[..end].fill(b'#');
 }

@@ -10,16 +10,14 @@ impl Instance<'_> {
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Status {
         assert_eq!(vrs.len(), values.len(), "one value per value reference");
         // SAFETY: both arrays hold vrs.len() elements.
-        Status::from_raw(unsafe {
-            (self.library.api.set_real)(self.component, vrs.as_ptr(), vrs.len(), values.as_ptr())
-        })
+        Status::from_raw(unsafe { (self.library.api.set_real)(self.raw.c, vrs.as_ptr(), vrs.len(), values.as_ptr()) })
     }
 
     pub fn get_real(&self, vrs: &[u32], values: &mut [f64]) -> Status {
         assert_eq!(vrs.len(), values.len(), "one value per value reference");
         // SAFETY: both arrays hold vrs.len() elements.
         Status::from_raw(unsafe {
-            (self.library.api.get_real)(self.component, vrs.as_ptr(), vrs.len(), values.as_mut_ptr())
+            (self.library.api.get_real)(self.raw.c, vrs.as_ptr(), vrs.len(), values.as_mut_ptr())
         })
     }
 
@@ -27,7 +25,7 @@ impl Instance<'_> {
         assert_eq!(vrs.len(), values.len(), "one value per value reference");
         // SAFETY: both arrays hold vrs.len() elements.
         Status::from_raw(unsafe {
-            (self.library.api.set_integer)(self.component, vrs.as_ptr(), vrs.len(), values.as_ptr())
+            (self.library.api.set_integer)(self.raw.c, vrs.as_ptr(), vrs.len(), values.as_ptr())
         })
     }
 
@@ -35,7 +33,7 @@ impl Instance<'_> {
         assert_eq!(vrs.len(), values.len(), "one value per value reference");
         // SAFETY: both arrays hold vrs.len() elements.
         Status::from_raw(unsafe {
-            (self.library.api.get_integer)(self.component, vrs.as_ptr(), vrs.len(), values.as_mut_ptr())
+            (self.library.api.get_integer)(self.raw.c, vrs.as_ptr(), vrs.len(), values.as_mut_ptr())
         })
     }
 
@@ -43,7 +41,7 @@ impl Instance<'_> {
         assert_eq!(vrs.len(), values.len(), "one value per value reference");
         // SAFETY: both arrays hold vrs.len() elements.
         Status::from_raw(unsafe {
-            (self.library.api.get_boolean)(self.component, vrs.as_ptr(), vrs.len(), values.as_mut_ptr())
+            (self.library.api.get_boolean)(self.raw.c, vrs.as_ptr(), vrs.len(), values.as_mut_ptr())
         })
     }
 
@@ -51,7 +49,7 @@ impl Instance<'_> {
         assert_eq!(vrs.len(), values.len(), "one value per value reference");
         // SAFETY: both arrays hold vrs.len() elements.
         Status::from_raw(unsafe {
-            (self.library.api.set_boolean)(self.component, vrs.as_ptr(), vrs.len(), values.as_ptr())
+            (self.library.api.set_boolean)(self.raw.c, vrs.as_ptr(), vrs.len(), values.as_ptr())
         })
     }
 
@@ -62,7 +60,7 @@ impl Instance<'_> {
         // SAFETY: both arrays hold vrs.len() elements; the FMU fills in C strings or NULL that
         // stay valid until its next call, and they are copied right away.
         let status = Status::from_raw(unsafe {
-            (self.library.api.get_string)(self.component, vrs.as_ptr(), vrs.len(), pointers.as_mut_ptr())
+            (self.library.api.get_string)(self.raw.c, vrs.as_ptr(), vrs.len(), pointers.as_mut_ptr())
         });
         for (value, pointer) in values.iter_mut().zip(pointers) {
             // SAFETY: as above.
@@ -78,7 +76,7 @@ impl Instance<'_> {
         let pointers: Vec<*const c_char> = owned.iter().map(|value| value.as_ptr()).collect();
         // SAFETY: both arrays hold vrs.len() elements; the strings live through the call.
         Status::from_raw(unsafe {
-            (self.library.api.set_string)(self.component, vrs.as_ptr(), vrs.len(), pointers.as_ptr())
+            (self.library.api.set_string)(self.raw.c, vrs.as_ptr(), vrs.len(), pointers.as_ptr())
         })
     }
 
@@ -87,7 +85,7 @@ impl Instance<'_> {
         // SAFETY: the three arrays hold vrs.len() elements.
         Status::from_raw(unsafe {
             (self.library.api.set_real_input_derivatives)(
-                self.component,
+                self.raw.c,
                 vrs.as_ptr(),
                 vrs.len(),
                 orders.as_ptr(),
@@ -101,7 +99,7 @@ impl Instance<'_> {
         // SAFETY: the three arrays hold vrs.len() elements.
         Status::from_raw(unsafe {
             (self.library.api.get_real_output_derivatives)(
-                self.component,
+                self.raw.c,
                 vrs.as_ptr(),
                 vrs.len(),
                 orders.as_ptr(),
@@ -123,7 +121,7 @@ impl Instance<'_> {
         // SAFETY: each array holds as many elements as the count passed with it.
         Status::from_raw(unsafe {
             (self.library.api.get_directional_derivative)(
-                self.component,
+                self.raw.c,
                 unknowns.as_ptr(),
                 unknowns.len(),
                 knowns.as_ptr(),
