@@ -1,7 +1,7 @@
 //! An instance with the symbol table in the open: instantiated with the host's callbacks and
 //! log, freed when dropped, and otherwise driven through `api` with any arguments (NULL
 //! arrays, wrong counts, foreign handles, any call order), as the hostile tests and the fuzz
-//! harness need. The safe `Instance` and `fmi3::Instance3` are the importer's view of the same.
+//! harness need. The safe `Instance` and `fmi3::Instance3` are built on them.
 
 use std::ffi::{c_int, CString};
 
@@ -147,11 +147,6 @@ impl RawInstance3 {
 
     pub fn clear_log(&self) {
         self.log.clear();
-    }
-
-    /// The log itself, for a host that checks each record as it reads it.
-    pub fn log_capture(&self) -> &Log {
-        &self.log
     }
 }
 
