@@ -4,6 +4,13 @@
 //! Co-Simulation, clocks, structural parameters or intermediate update).
 //! Configuration, Reconfiguration, Clock Activation and Intermediate Update Mode are never
 //! entered, and Co-Simulation's Step Mode is the core's [`StepComplete`].
+//!
+//! Where the Reference FMUs and the standard's text differ, the text (FMI 3.0.2, section 2.3,
+//! "State: Terminated") decides: an fmi3Error moves the FMU to Terminated, so the core's
+//! [`Error`] is that state, with Terminated's calls: getters, state derivatives, states, event
+//! indicators and nominals (Model Exchange), output derivatives (Co-Simulation), partial
+//! derivatives, the FMU-state calls, Reset and FreeInstance. Setters are not among them
+//! (fmi3Functions.c accepts them there).
 
 use fmi_core::state_machine::{Call, FmuStateNames, Standard, State::*, States};
 
