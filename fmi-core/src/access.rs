@@ -4,9 +4,9 @@
 //! machine and logs their errors under the standard's names.
 
 use super::continuous::ContinuousStates;
-use super::life::{each_half, Life, Phase};
+use super::life::{Life, Phase};
 use super::variables::{Causality, ValueType, Variable};
-use super::{Model, ModelResult, Outcome, Running, Values};
+use super::{Model, ModelResult, Outcome};
 
 /// Every Real handed to the host with OK is finite: anything else is an error naming it.
 pub fn finite(v: &Variable, what: &str, value: f64) -> ModelResult<f64> {
@@ -65,35 +65,27 @@ impl<M: Model> Life<M> {
         }
     }
 
-    /// The end of initialization: the running half from the configuration, and what the model
-    /// warns about that configuration (the instance logs it).
+    /// The end of initialization (the state machine allows it in initialization mode only):
+    /// the model starts its run, and what it warns about its configuration (the instance logs
+    /// it).
     pub fn start_running(&mut self) -> ModelResult<Vec<String>> {
-        let Phase::Configuring { model, .. } = &mut self.phase else {
-            return Err("the model is already running".into());
-        };
-        let warnings = model.warnings();
-        self.phase =
-            Phase::Running { model: model.start()?, terminated: false, continuous_time: false, step_failed: false };
+        let warnings = self.model.warnings();
+        self.model.start()?;
+        self.phase = Phase::Running { terminated: false, continuous_time: false, step_failed: false };
         Ok(warnings)
     }
 
-    /// What the running model says of the point it has reached ([`crate::Running::news`]).
+    /// What the running model says of the point it has reached ([`Model::news`]).
     pub fn news(&mut self) -> Vec<String> {
-        match &mut self.phase {
-            Phase::Running { model, .. } => model.news(),
-            Phase::Configuring { .. } => Vec::new(),
-        }
+        self.model.news()
     }
 
     /// A communication step from `t` by `h`: `t` must be the current time and the step must
-    /// end finite and not after the stop time. A step the model discards leaves the model and
-    /// the time as they were.
+    /// end finite and not after the stop time (the state machine allows it in the run only). A
+    /// step the model discards leaves the model and the time as they were.
     pub fn do_step(&mut self, t: f64, h: f64) -> Outcome<()> {
         self.check_step(t, h)?;
-        let Phase::Running { model, .. } = &mut self.phase else {
-            return Err("the model is not running".into());
-        };
-        model.do_step(h)?;
+        self.model.do_step(h)?;
         self.time = t + h;
         Ok(())
     }
@@ -147,7 +139,7 @@ impl<M: Model> Life<M> {
     pub fn get_reals(&mut self, vrs: &[u32], values: &mut [f64]) -> ModelResult<()> {
         for (&vr, value) in vrs.iter().zip(values.iter_mut()) {
             let v = variable::<M>(vr, &[ValueType::Real])?;
-            *value = finite(v, "", each_half!(&mut self.phase, m => m.get_real(vr))?)?;
+            *value = finite(v, "", self.model.get_real(vr)?)?;
         }
         Ok(())
     }
@@ -156,7 +148,7 @@ impl<M: Model> Life<M> {
     pub fn get_integers(&mut self, vrs: &[u32], values: &mut [i32], types: &[ValueType]) -> ModelResult<()> {
         for (&vr, value) in vrs.iter().zip(values.iter_mut()) {
             variable::<M>(vr, types)?;
-            *value = each_half!(&mut self.phase, m => m.get_integer(vr))?;
+            *value = self.model.get_integer(vr)?;
         }
         Ok(())
     }
@@ -169,14 +161,14 @@ impl<M: Model> Life<M> {
             self.check_set(v, value)?;
             inputs_only &= v.causality == Causality::Input;
         }
-        self.apply(vrs, values, inputs_only, |phase, vr, value| each_half!(phase, m => m.set_real(vr, value)))
+        self.apply(vrs, values, inputs_only, |model, vr, value| model.set_real(vr, value))
     }
 
     pub fn set_integers(&mut self, vrs: &[u32], values: &[i32], types: &[ValueType]) -> ModelResult<()> {
         for (&vr, &value) in vrs.iter().zip(values) {
             self.check_set(variable::<M>(vr, types)?, value as f64)?;
         }
-        self.apply(vrs, values, false, |phase, vr, value| each_half!(phase, m => m.set_integer(vr, value)))
+        self.apply(vrs, values, false, |model, vr, value| model.set_integer(vr, value))
     }
 
     /// Applies checked values. A parameter can still be refused by the model (it validates the
@@ -188,18 +180,18 @@ impl<M: Model> Life<M> {
         vrs: &[u32],
         values: &[T],
         inputs_only: bool,
-        set: impl Fn(&mut Phase<M>, u32, T) -> ModelResult<()>,
+        set: impl Fn(&mut M, u32, T) -> ModelResult<()>,
     ) -> ModelResult<()> {
         if inputs_only || vrs.len() == 1 {
             for (&vr, &value) in vrs.iter().zip(values) {
-                set(&mut self.phase, vr, value)?;
+                set(&mut self.model, vr, value)?;
             }
         } else {
-            let mut phase = self.phase.clone();
+            let mut model = self.model.clone();
             for (&vr, &value) in vrs.iter().zip(values) {
-                set(&mut phase, vr, value)?;
+                set(&mut model, vr, value)?;
             }
-            self.phase = phase;
+            self.model = model;
         }
         Ok(())
     }
@@ -219,7 +211,7 @@ impl<M: Model> Life<M> {
             }
         }
         for (&vr, &value) in vrs.iter().zip(values) {
-            each_half!(&mut self.phase, m => m.set_input_derivative(vr, value))?;
+            self.model.set_input_derivative(vr, value)?;
         }
         Ok(())
     }
@@ -234,7 +226,7 @@ impl<M: Model> Life<M> {
             if order != 1 {
                 return Err(format!("derivative order {order} of {} is not supported (only order 1)", v.name));
             }
-            *value = finite(v, "the derivative of ", each_half!(&mut self.phase, m => m.output_derivative(vr))?)?;
+            *value = finite(v, "the derivative of ", self.model.output_derivative(vr)?)?;
         }
         Ok(())
     }
@@ -263,7 +255,7 @@ impl<M: Model> Life<M> {
         if let Some(bad) = dv_known.iter().find(|x| !x.is_finite()) {
             return Err(format!("dvKnown contains {bad}"));
         }
-        let derivatives = each_half!(&mut self.phase, m => m.directional_derivative(unknowns, knowns, dv_known))?;
+        let derivatives = self.model.directional_derivative(unknowns, knowns, dv_known)?;
         for ((&vr, out), value) in unknowns.iter().zip(dv_unknown.iter_mut()).zip(derivatives) {
             *out = finite(&M::VARIABLES[vr as usize], "the directional derivative of ", value)?;
         }
@@ -289,11 +281,7 @@ fn finite_all(values: &[f64], what: &str) -> ModelResult<()> {
 
 /// Model Exchange's continuous states, with sizes and finiteness checked; `what` is the name
 /// the calling standard gives the host's array.
-impl<M> Life<M>
-where
-    M: Model + ContinuousStates,
-    M::Running: ContinuousStates,
-{
+impl<M: Model + ContinuousStates> Life<M> {
     /// The model does not depend on time explicitly: only the instance's clock moves.
     pub fn set_time(&mut self, t: f64) -> ModelResult<()> {
         if !t.is_finite() {
@@ -303,28 +291,26 @@ where
         Ok(())
     }
 
-    /// Not finite is an error of the host; outside the model's domain is the model's to say.
+    /// Not finite is an error of the host; outside the model's domain is the model's to say
+    /// (the state machine allows it in continuous-time mode only: the model is running).
     pub fn set_continuous_states(&mut self, x: &[f64], what: &str) -> Outcome<()> {
         check_size::<M>(x.len(), what)?;
         if let Some(k) = x.iter().position(|v| !v.is_finite()) {
             let name = M::VARIABLES[M::STATES[k].state as usize].name;
             return Err(format!("{what}[{k}] ({name}) = {} is not a finite number", x[k]).into());
         }
-        let Phase::Running { model, .. } = &mut self.phase else {
-            return Err("the model is not running".into());
-        };
-        model.set_continuous_states(x)
+        self.model.set_continuous_states(x)
     }
 
     pub fn continuous_states(&mut self, x: &mut [f64], what: &str) -> ModelResult<()> {
         check_size::<M>(x.len(), what)?;
-        each_half!(&mut self.phase, m => m.continuous_states(x))?;
+        self.model.continuous_states(x)?;
         finite_all(x, what)
     }
 
     pub fn derivatives(&mut self, dx: &mut [f64], what: &str) -> ModelResult<()> {
         check_size::<M>(dx.len(), what)?;
-        each_half!(&mut self.phase, m => m.derivatives(dx))?;
+        self.model.derivatives(dx)?;
         finite_all(dx, what)
     }
 
@@ -336,13 +322,13 @@ where
                 M::EVENT_INDICATORS
             ));
         }
-        each_half!(&mut self.phase, m => m.event_indicators(z))?;
+        self.model.event_indicators(z)?;
         finite_all(z, what)
     }
 
     pub fn nominals(&mut self, nominals: &mut [f64], what: &str) -> ModelResult<()> {
         check_size::<M>(nominals.len(), what)?;
-        each_half!(&mut self.phase, m => m.nominals(nominals))?;
+        self.model.nominals(nominals)?;
         finite_all(nominals, what)
     }
 }

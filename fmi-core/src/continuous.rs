@@ -17,8 +17,8 @@ pub struct ContinuousState {
     pub nominal: f64,
 }
 
-/// A model (either half: the configuring one answers at its starting point) whose states a host
-/// may integrate. Slices handed in and out have exactly `Self::STATES.len()` entries (the layer
+/// A model whose states a host may integrate (before the run, the getters answer at the point
+/// the run would start from; the state machine lets a host set states during the run only). Slices handed in and out have exactly `Self::STATES.len()` entries (the layer
 /// checks this), values handed in are finite (the layer checks this too).
 pub trait ContinuousStates {
     /// The states in `<Derivatives>` order; fixed by the modelDescription for every

@@ -86,12 +86,12 @@ impl From<&str> for ModelError {
     }
 }
 
-/// What both halves of a model answer: values by value reference, derivatives and their own
-/// serialization. Value references reaching these methods have been checked against
-/// [`Model::VARIABLES`]: they exist, have the right type and may be set now, and set values are
-/// finite and inside their declared range. A setter that returns an error leaves the model as
-/// it was (the layer relies on it to set one value without a copy).
-pub trait Values: Sized + Clone {
+/// What a model answers by value reference: values, derivatives. Value references reaching
+/// these methods have been checked against [`Model::VARIABLES`]: they exist, have the right
+/// type and may be set in the instance's phase (a fixed parameter only before the run, and so
+/// on), and set values are finite and inside their declared range. A setter that returns an
+/// error leaves the model as it was (the layer relies on it to set one value without a copy).
+pub trait Values {
     fn get_real(&mut self, vr: u32) -> ModelResult<f64>;
     fn set_real(&mut self, vr: u32, value: f64) -> ModelResult<()>;
     /// Integer and Enumeration variables.
@@ -105,40 +105,36 @@ pub trait Values: Sized + Clone {
     /// inputs or continuous states, the unknowns outputs, locals (state derivatives among them)
     /// or calculated parameters.
     fn directional_derivative(&mut self, unknowns: &[u32], knowns: &[u32], dv_known: &[f64]) -> ModelResult<Vec<f64>>;
-    /// Everything needed to go on from here, as plain bytes.
-    fn serialize(&self, out: &mut Writer);
-    fn deserialize(input: &mut Reader) -> ModelResult<Self>;
 }
 
-/// A model before its run, the configuring half: parameters, inputs and the start they give.
-/// The FMI layer holds either this or its [`Model::Running`] half, never both, so the phase of
-/// an instance exists once, in the layer's state.
-pub trait Model: Values + 'static {
+/// A model, written once for its whole life, as the Reference FMUs' `model.c` is: one type
+/// holds the parameters, the inputs and what the run adds to them. The FMI layer keeps the
+/// phase (before the run or in it) and its state machine decides what may be called and set
+/// when; it tells the model of the phase only by calling [`Model::start`] (and by the
+/// `running` flag of a serialized state), so a model answers differently before and during
+/// the run only where the answer really differs.
+pub trait Model: Values + Sized + Clone + 'static {
     /// Identifies the variable table; a host that asks for another one is refused.
     const GUID: &'static str;
     /// Indexed by value reference.
     const VARIABLES: &'static [Variable];
     /// Whether the instantiate functions accept Model Exchange (the model then implements
-    /// [`ContinuousStates`] in both halves, and its library exports Model Exchange's symbols).
+    /// [`ContinuousStates`], and its library exports Model Exchange's symbols).
     const MODEL_EXCHANGE: bool = false;
-    type Running: Running;
 
-    /// A model with every variable at its start value.
+    /// A model with every variable at its start value, before its run.
     fn new() -> Self;
-    /// The end of initialization: the running half, from this configuration (which stays as
-    /// it was when it is refused).
-    fn start(&mut self) -> ModelResult<Self::Running>;
+    /// The end of initialization: the run starts from the configuration (a model refusing it
+    /// stays as it was). Called once, before any [`Model::do_step`].
+    fn start(&mut self) -> ModelResult<()>;
     /// What the user should hear about a configuration the model runs with but probably did
     /// not mean; the layer logs each and ExitInitializationMode returns Warning.
     fn warnings(&self) -> Vec<String> {
         Vec::new()
     }
-}
-
-/// A model during its run: fixed parameters are frozen in it, inputs and tunables still move.
-pub trait Running: Values + 'static {
-    /// Advances the model by h (time itself is kept by the FMI layer). A step it cannot
-    /// complete leaves the model as it was; a [`Failure::Discard`] says a shorter one may do.
+    /// Advances the running model by h (time itself is kept by the FMI layer). A step it
+    /// cannot complete leaves the model as it was; a [`Failure::Discard`] says a shorter one
+    /// may do.
     fn do_step(&mut self, h: f64) -> Outcome<()>;
     /// What the user should hear about the point just reached (after a communication step, or
     /// a Model Exchange host's completed integrator step), e.g. that the model left its range
@@ -147,4 +143,9 @@ pub trait Running: Values + 'static {
     fn news(&mut self) -> Vec<String> {
         Vec::new()
     }
+    /// Everything needed to go on from here, as plain bytes; `running` is whether the run has
+    /// started (the layer saves the phase beside these bytes).
+    fn serialize(&self, out: &mut Writer, running: bool);
+    /// What [`Model::serialize`] wrote in that phase, each value checked as a setter would.
+    fn deserialize(input: &mut Reader, running: bool) -> ModelResult<Self>;
 }

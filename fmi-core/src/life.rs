@@ -1,19 +1,20 @@
-//! The life of an instance: which half of the model it holds in which phase, with its time,
-//! and the FMU state that saves all of it (and its serialized form).
+//! The life of an instance: its model, the phase the model is in, its time, and the FMU state
+//! that saves all of it (and its serialized form).
 
 use super::bytes::{checksum, Reader, Writer};
 use super::state_machine::Interface;
-use super::{Model, ModelResult, Values};
+use super::{Model, ModelResult};
 
-/// Where an instance is in its life, with the half of the model that phase has: the state of
-/// the standard's state machine follows from it, so the two cannot disagree.
-#[derive(Clone)]
-pub enum Phase<M: Model> {
+/// Where an instance is in its life: the state of the standard's state machine follows from
+/// it, so the two cannot disagree. The model has been started ([`Model::start`]) exactly when
+/// the phase is `Running`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Phase {
     /// Instantiated, or in initialization mode.
-    Configuring { model: M, initializing: bool },
+    Configuring { initializing: bool },
     /// Step complete (Model Exchange: event or continuous-time mode), or terminated; FMI 2.0's
     /// stepFailed after a discarded step (the model as it was before it).
-    Running { model: M::Running, terminated: bool, continuous_time: bool, step_failed: bool },
+    Running { terminated: bool, continuous_time: bool, step_failed: bool },
 }
 
 /// Everything of an instance but its logger: what an FMU state saves.
@@ -21,7 +22,8 @@ pub enum Phase<M: Model> {
 pub struct Life<M: Model> {
     /// Fixed at instantiation; a saved state of one interface is refused by the other.
     pub interface: Interface,
-    pub phase: Phase<M>,
+    pub phase: Phase,
+    pub model: M,
     /// An error happened: only getters, FMU states and reset work until reset.
     pub failed: bool,
     pub time: f64,
@@ -32,24 +34,18 @@ pub struct Life<M: Model> {
 #[derive(Clone)]
 pub struct Snapshot<M: Model>(pub Life<M>);
 
-/// Runs `$body` with `$m` bound to whichever half of the model `$phase` holds.
-macro_rules! each_half {
-    ($phase:expr, $m:ident => $body:expr) => {
-        match $phase {
-            $crate::life::Phase::Configuring { model: $m, .. } => $body,
-            $crate::life::Phase::Running { model: $m, .. } => $body,
-        }
-    };
-}
-pub(crate) use each_half;
-
 /// The layout version of a serialized FMU state (its tag is the standard's,
-/// [`Standard::STATE_TAG`](crate::Standard::STATE_TAG)). 2: the phase (and the error flag) decide which half of the model follows; 3: the interface
+/// [`Standard::STATE_TAG`](crate::Standard::STATE_TAG)). 2: the phase (and the error flag) decide what of the model follows; 3: the interface
 /// and Model Exchange's mode follow the model's bytes (phase 4, FMI 2.0's stepFailed, reads as
 /// none of this FMU's phases in a library from before it).
 const STATE_FORMAT: u32 = 3;
 
-impl<M: Model> Phase<M> {
+impl Phase {
+    /// Whether the run has started (the model was started, and has not been reset since).
+    pub fn is_running(&self) -> bool {
+        matches!(self, Phase::Running { .. })
+    }
+
     /// The phase as it is serialized: the standard's order of these states.
     fn code(&self) -> u8 {
         match self {
@@ -60,15 +56,10 @@ impl<M: Model> Phase<M> {
         }
     }
 
-    fn decode(code: u8, model: &mut Reader) -> ModelResult<Self> {
+    fn decode(code: u8) -> ModelResult<Self> {
         Ok(match code {
-            0 | 1 => Phase::Configuring { model: M::deserialize(model)?, initializing: code == 1 },
-            2..=4 => Phase::Running {
-                model: M::Running::deserialize(model)?,
-                terminated: code == 3,
-                continuous_time: false,
-                step_failed: code == 4,
-            },
+            0 | 1 => Phase::Configuring { initializing: code == 1 },
+            2..=4 => Phase::Running { terminated: code == 3, continuous_time: false, step_failed: code == 4 },
             _ => return Err(format!("the serialized FMU state holds phase {code}, which is none of this FMU's")),
         })
     }
@@ -84,7 +75,7 @@ impl<M: Model> Snapshot<M> {
         payload.f64(life.time);
         payload.u8(life.stop_time.is_some() as u8);
         payload.f64(life.stop_time.unwrap_or(0.0));
-        each_half!(&life.phase, m => m.serialize(&mut payload));
+        life.model.serialize(&mut payload, life.phase.is_running());
         payload.u8((life.interface == Interface::ModelExchange) as u8);
         let continuous_time = matches!(life.phase, Phase::Running { continuous_time: true, .. });
         payload.u8(continuous_time as u8);
@@ -122,8 +113,8 @@ impl<M: Model> Snapshot<M> {
         // The interface and the mode close the payload: the model's bytes are checked first.
         let payload = r.bytes()?;
         r.finish()?;
-        let (model, modes) = payload.split_at(payload.len().saturating_sub(2));
-        let mut p = Reader::new(model);
+        let (fields, modes) = payload.split_at(payload.len().saturating_sub(2));
+        let mut p = Reader::new(fields);
         let code = p.u8()?;
         let flag = |value: u8, what: &str| match value {
             0 => Ok(false),
@@ -134,7 +125,8 @@ impl<M: Model> Snapshot<M> {
         let time = p.f64()?;
         let stop_defined = p.u8()? != 0;
         let stop = p.f64()?;
-        let mut phase = Phase::decode(code, &mut p)?;
+        let mut phase = Phase::decode(code)?;
+        let model = M::deserialize(&mut p, phase.is_running())?;
         p.finish()?;
         let [interface, continuous_time] = modes else {
             return Err("the serialized FMU state is truncated (no interface)".into());
@@ -160,7 +152,7 @@ impl<M: Model> Snapshot<M> {
         if !(time.is_finite() && stop.is_finite()) {
             return Err("the serialized FMU state holds a time that is not finite".into());
         }
-        Ok(Snapshot(Life { interface, phase, failed, time, stop_time: stop_defined.then_some(stop) }))
+        Ok(Snapshot(Life { interface, phase, model, failed, time, stop_time: stop_defined.then_some(stop) }))
     }
 }
 
@@ -169,7 +161,8 @@ impl<M: Model> Life<M> {
     pub fn start(interface: Interface) -> Self {
         Life {
             interface,
-            phase: Phase::Configuring { model: M::new(), initializing: false },
+            phase: Phase::Configuring { initializing: false },
+            model: M::new(),
             failed: false,
             time: 0.0,
             stop_time: None,

@@ -1,4 +1,4 @@
-//! The safe side of Model Exchange's own functions, for models whose halves both know their
+//! The safe side of Model Exchange's own functions, for models that know their
 //! [continuous states](crate::ContinuousStates), the same in both standards: the host
 //! integrates; the instance checks the state machine, the sizes and finiteness, and the model
 //! answers. There are no time events and no step events; state events are the host's to
@@ -13,12 +13,7 @@ use super::life::Phase;
 use super::state_machine::{Call, Standard};
 use super::{Model, Status};
 
-impl<M, S> Instance<M, S>
-where
-    M: Model + ContinuousStates,
-    M::Running: ContinuousStates,
-    S: Standard,
-{
+impl<M: Model + ContinuousStates, S: Standard> Instance<M, S> {
     /// Sets Model Exchange's mode of a running instance (event or continuous-time).
     fn set_mode(&mut self, call: Call, continuous: bool) -> Status {
         self.run(call, |i| {

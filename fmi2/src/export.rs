@@ -5,7 +5,7 @@
 
 /// Exports the 34 functions of the FMI 2.0 Co-Simulation API for one model type, and with
 /// `model_exchange` the 10 of Model Exchange too (the model implements
-/// [`ContinuousStates`](crate::ContinuousStates) in both halves and sets `MODEL_EXCHANGE`).
+/// [`ContinuousStates`](crate::ContinuousStates) and sets `MODEL_EXCHANGE`).
 #[macro_export]
 macro_rules! export_fmi2 {
     ($model:ty, model_exchange) => {

@@ -123,7 +123,6 @@ impl<M: Model> Instance<M> {
     pub fn new_discrete_states(&mut self, info: &mut EventInfo) -> Status
     where
         M: fmi_core::ContinuousStates,
-        M::Running: fmi_core::ContinuousStates,
     {
         let status = self.update_discrete_states();
         if status == Status::Ok {

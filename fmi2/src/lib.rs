@@ -13,7 +13,7 @@ pub mod types;
 
 pub use fmi_core::{access, bytes, continuous, handles, life, variables};
 pub use fmi_core::{Causality, ValueType, Variability, Variable};
-pub use fmi_core::{ContinuousState, ContinuousStates, Interface, Model, ModelResult, Reader, Running, Snapshot};
+pub use fmi_core::{ContinuousState, ContinuousStates, Interface, Model, ModelResult, Reader, Snapshot};
 pub use fmi_core::{Failure, ModelError, Outcome, Values, Writer};
 pub use instance::Instance;
 

@@ -5,8 +5,8 @@
 //! with the reason.
 
 /// Exports the functions of the FMI 3.0 API for one model type, beside its `fmi2*` ones. With
-/// `model_exchange` the model implements [`ContinuousStates`](fmi_core::ContinuousStates) in both
-/// halves and Model Exchange's functions run it (`MODEL_EXCHANGE` says whether
+/// `model_exchange` the model implements [`ContinuousStates`](fmi_core::ContinuousStates) and
+/// Model Exchange's functions run it (`MODEL_EXCHANGE` says whether
 /// fmi3InstantiateModelExchange accepts); without, it offers Co-Simulation only, and the lines
 /// of the table marked `[model_exchange]` answer fmi3Error without reaching the model (so it
 /// need not know of continuous states).

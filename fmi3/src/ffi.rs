@@ -331,7 +331,6 @@ pub unsafe fn with_states<M, T>(
 ) -> Status
 where
     M: Model + ContinuousStates,
-    M::Running: ContinuousStates,
 {
     with_arrays::<Instance<M>, _>(c, function, || array_mut(p, n, "the array"), f)
 }
@@ -339,7 +338,6 @@ where
 pub unsafe fn set_continuous_states<M>(c: InstancePtr, x: *const f64, n: usize) -> Status
 where
     M: Model + ContinuousStates,
-    M::Running: ContinuousStates,
 {
     let f = "fmi3SetContinuousStates";
     let x = || array(x, n, "continuousStates[]");
@@ -350,7 +348,6 @@ where
 pub unsafe fn update_discrete_states<M>(c: InstancePtr, flags: [*mut Boolean; 5], next_event_time: *mut f64) -> Status
 where
     M: Model + ContinuousStates,
-    M::Running: ContinuousStates,
 {
     const F: &str = "fmi3UpdateDiscreteStates";
     with::<Instance<M>>(c, F, |i| {
@@ -367,7 +364,6 @@ where
 pub unsafe fn completed_integrator_step<M>(c: InstancePtr, enter_event: *mut Boolean, terminate: *mut Boolean) -> Status
 where
     M: Model + ContinuousStates,
-    M::Running: ContinuousStates,
 {
     const F: &str = "fmi3CompletedIntegratorStep";
     with::<Instance<M>>(c, F, |i| {

@@ -1,4 +1,4 @@
-//! FMI 3.0 makes the event indicators variables: for models whose halves both know their
+//! FMI 3.0 makes the event indicators variables: for models that know their
 //! [continuous states](fmi_core::ContinuousStates), the indicators fmi3GetFloat64 reads are
 //! the model's, computed with the core's checks (the rest of Model Exchange is the core's,
 //! `fmi_core::model_exchange`).
@@ -10,7 +10,6 @@ use super::instance::Indicators;
 impl<M> Indicators<M>
 where
     M: Model + ContinuousStates,
-    M::Running: ContinuousStates,
 {
     /// The model's event indicators, as many as its modelDescription declares.
     pub const DECLARED: Self =

@@ -1,24 +1,25 @@
-//! The glue between the FMI layer and the physics: which variable is which quantity. The
-//! configuring half ([`VehicleCargo`]: parameters, inputs, the equilibrium they give) is here,
-//! the running half in [`run`]; the FMI layer holds one or the other.
+//! The glue between the FMI layer and the physics: which variable is which quantity. One
+//! model type for the whole life, [`VehicleCargo`]: its parameters, what the host moves
+//! ([`Drive`]) and the simulation ([`motion`]), which before the run is the equilibrium the run
+//! would start from. The answers differ before and in the run only where the physics does:
+//! before, the equilibrium follows the inputs and the parameters; in the run, the state is the
+//! run's own.
 
+mod configuration;
+mod derivatives;
 mod enumerations;
+mod motion;
 mod parameters;
-mod run;
 mod states;
 pub mod variables;
 
-use crate::fmi::{Causality, Model, ModelResult, Reader, Values, Variable, Writer};
+use crate::fmi::{Model, ModelResult, Outcome, Reader, Values, Variable, Writer};
 use crate::model::{adaptive, dof};
-use crate::model::{Inputs, Integrator, ModelType, Params, Suspension, Valves, OPEN};
-use enumerations::{
-    enumeration, integrator, integrator_item, item, levelling, levelling_item, model_type, model_type_item, suspension,
-    suspension_item,
-};
-use parameters::real_parameter;
-use run::Run;
-use states::Point;
-use variables::{vr, GUID, REAL_PARAMETERS, STATES, VARIABLES};
+use crate::model::{Inputs, Integrator, Params, Suspension, Valves, OPEN};
+use enumerations::{enumeration, integrator, item, levelling, model_type, suspension};
+use motion::{Group, Motion, GROUPS};
+use parameters::{real_parameter, real_value};
+use variables::{vr, GUID, STATES, VARIABLES};
 
 /// The road inputs, in q1–q4 order, their velocities for the tyre damping, and the two orifice
 /// openings.
@@ -85,38 +86,54 @@ const P10_TOLERANCE: f64 = 0.05;
 /// per simulated second, about half a second of work at the nonlinear mode's cost per step.
 const STIFF_STEP: f64 = 1e-5;
 
-/// What a run is started from: the parameters, the road inputs, their pending derivatives, the
+/// What the host moves besides the parameters: the road inputs, their pending derivatives, the
 /// road velocities and the orifice openings.
-#[derive(Clone)]
-pub struct Configuration {
-    params: Params,
+#[derive(Clone, Copy)]
+pub(super) struct Drive {
     inputs: Inputs,
+    /// Input derivatives set for the next step only (first-order hold).
     slopes: Inputs,
     /// The inputs `q1_vel`…`q4_vel`: with the input derivatives, the road velocity the tyre
-    /// damping sees (Model Exchange has no input derivatives, so it needs these).
+    /// damping sees (Model Exchange has no input derivatives, so it needs these); held over a
+    /// step like the elevations without a slope.
     road_velocities: Inputs,
+    /// The orifice openings set for the next step: the simulation takes them on when it next
+    /// needs them (a step, an output derivative), so that setting both in one call visits no
+    /// setting in between.
     valves: Valves,
 }
 
-/// The configuring half: a configuration, and the equilibrium it gives (built when a value of
-/// it is first read, dropped by any change).
-#[derive(Clone)]
-pub struct VehicleCargo {
-    configuration: Configuration,
-    equilibrium: Option<Run>,
+impl Default for Drive {
+    /// The road level, the orifices open.
+    fn default() -> Self {
+        Drive { inputs: Inputs::zeros(), slopes: Inputs::zeros(), road_velocities: Inputs::zeros(), valves: OPEN }
+    }
 }
 
-impl Default for Configuration {
-    /// Every parameter at its default, the road level, the orifices open.
-    fn default() -> Self {
-        Configuration {
-            params: Params::default(),
-            inputs: Inputs::zeros(),
-            slopes: Inputs::zeros(),
-            road_velocities: Inputs::zeros(),
-            valves: OPEN,
-        }
+impl Drive {
+    /// The road velocity the tyre damping sees: the inputs' own and their pending slopes.
+    fn road_rate(&self) -> Inputs {
+        self.road_velocities + self.slopes
     }
+}
+
+/// The truck: parameters, drive, and the simulation of its current point.
+#[derive(Clone)]
+pub struct VehicleCargo {
+    drive: Drive,
+    stage: Stage,
+}
+
+/// Where the parameters are, and what the simulation is: the FMI layer's phase, as the model
+/// needs it ([`Model::start`] moves it on).
+#[derive(Clone)]
+enum Stage {
+    /// Before the run: the parameters (boxed: the simulation holds them in the run), and the
+    /// equilibrium the run would start from (built when a value of it is first read, dropped by
+    /// any change of the parameters or the drive).
+    Configuring { params: Box<Params>, equilibrium: Option<Motion> },
+    /// From the end of initialization on: the parameters are the simulation's.
+    Running(Motion),
 }
 
 /// The calculated parameter `vr`, if it is one that follows from the parameters alone.
@@ -132,174 +149,159 @@ fn calculated(params: &Params, vr: u32) -> Option<f64> {
     }
 }
 
-impl Configuration {
-    /// Parameters (Reals, then the enumerations in value-reference order), inputs, input
-    /// derivatives, road velocities, valves.
-    fn write(&self, out: &mut Writer) {
-        let mut params = self.params.clone();
-        let reals: Vec<f64> = real_parameters().map(|vr| *real_parameter(&mut params, vr).unwrap()).collect();
-        out.f64s(&reals);
-        out.u8(suspension_item(self.params.rear_suspension) as u8);
-        out.u8(integrator_item(self.params.integrator) as u8);
-        out.u8(levelling_item(self.params.levelling) as u8);
-        out.u8(model_type_item(self.params.model_type) as u8);
-        out.f64s(self.inputs.as_slice());
-        out.f64s(self.slopes.as_slice());
-        out.f64s(self.road_velocities.as_slice());
-        out.f64s(&self.valves);
-    }
-
-    /// What `write` wrote, each value checked as fmi2Set* would check it.
-    fn read(input: &mut Reader) -> ModelResult<Configuration> {
-        let mut c = Configuration::default();
-        let reals = input.f64s()?;
-        if reals.len() != real_parameters().count() {
-            return Err(format!(
-                "the state holds {} parameters, this FMU has {}",
-                reals.len(),
-                real_parameters().count()
-            ));
-        }
-        for (vr, value) in real_parameters().zip(reals) {
-            let v = &VARIABLES[vr as usize];
-            if !value.is_finite() || v.range_violation(value).is_some() {
-                return Err(format!("the state holds {} = {value}, outside its range", v.name));
+/// The simulation of the current point: the run's, or before it the equilibrium (built now if
+/// a change dropped it). A free function, so that the drive can be borrowed beside it.
+fn motion<'a>(stage: &'a mut Stage, drive: &Drive) -> ModelResult<&'a mut Motion> {
+    match stage {
+        Stage::Running(motion) => Ok(motion),
+        Stage::Configuring { params, equilibrium } => {
+            if equilibrium.is_none() {
+                *equilibrium = Some(Motion::at_equilibrium(params, drive)?);
             }
-            *real_parameter(&mut c.params, vr).unwrap() = value;
+            Ok(equilibrium.as_mut().expect("just built"))
         }
-        let rear = input.u8()? as i32;
-        c.params.rear_suspension = suspension(item(rear, variables::SuspensionType::from_value)?);
-        let scheme = input.u8()? as i32;
-        c.params.integrator = integrator(item(scheme, variables::Integrator::from_value)?);
-        let valve = input.u8()? as i32;
-        c.params.levelling = levelling(item(valve, variables::Levelling::from_value)?);
-        let model = input.u8()? as i32;
-        c.params.model_type = model_type(item(model, variables::ModelType::from_value)?);
-        c.inputs = four(&input.f64s()?)?;
-        c.slopes = four(&input.f64s()?)?;
-        c.road_velocities = four(&input.f64s()?)?;
-        let valves = input.f64s()?;
-        c.valves = valves.try_into().map_err(|v: Vec<f64>| format!("expected 2 valve openings, found {}", v.len()))?;
-        let values = c.inputs.iter().chain(&c.road_velocities).chain(&c.valves);
-        for (&vr, &value) in INPUTS.iter().chain(&ROAD_VELOCITIES).chain(&VALVES).zip(values) {
-            let v = &VARIABLES[vr as usize];
-            if !value.is_finite() || v.range_violation(value).is_some() {
-                return Err(format!("the serialized state holds {} = {value}, outside {}", v.name, v.expected()));
-            }
-        }
-        Ok(c)
     }
 }
 
 impl VehicleCargo {
-    fn equilibrium(&mut self) -> ModelResult<&mut Run> {
-        if self.equilibrium.is_none() {
-            self.equilibrium = Some(Run::at_equilibrium(&self.configuration)?);
+    fn params(&self) -> &Params {
+        match &self.stage {
+            Stage::Configuring { params, .. } => params,
+            Stage::Running(motion) => motion.sim.params(),
         }
-        Ok(self.equilibrium.as_mut().unwrap())
     }
 
-    /// A parameter, checked by the physics with the rest of the set when the run starts.
-    fn set_parameter(&mut self, vr: u32, value: f64) -> ModelResult<()> {
-        let slot = real_parameter(&mut self.configuration.params, vr)
-            .ok_or_else(|| format!("value reference {vr} is not a parameter"))?;
-        *slot = value;
-        Ok(())
+    /// The drive changed: before the run the equilibrium follows it, in the run the values of
+    /// the point are recomputed.
+    fn moved(&mut self) {
+        match &mut self.stage {
+            Stage::Configuring { equilibrium, .. } => *equilibrium = None,
+            Stage::Running(motion) => motion.invalidate(),
+        }
+    }
+
+    /// A parameter changed by `set`: before the run the equilibrium follows it; in the run the
+    /// simulation is retuned (from the next step on, the state continuous), or refuses it as
+    /// it was (the FMI layer lets only tunable parameters change there).
+    #[inline(never)]
+    fn set_parameter(&mut self, set: impl FnOnce(&mut Params) -> ModelResult<()>) -> ModelResult<()> {
+        match &mut self.stage {
+            Stage::Configuring { params, equilibrium } => {
+                set(params)?;
+                *equilibrium = None;
+                Ok(())
+            }
+            Stage::Running(motion) => {
+                let mut params = motion.sim.params().clone();
+                set(&mut params)?;
+                motion.retune(params)
+            }
+        }
+    }
+
+    /// Every Real but an output of a point already observed.
+    #[inline(never)]
+    fn read_real(&mut self, vr: u32) -> ModelResult<f64> {
+        let group = GROUPS.get(vr as usize).copied().unwrap_or(Group::Other);
+        if group != Group::Other {
+            return Ok(motion(&mut self.stage, &self.drive)?.observed(group, vr, &self.drive));
+        }
+        let drive = &self.drive;
+        if let Some(i) = input_index(vr) {
+            return Ok(drive.inputs[i]);
+        }
+        if let Some(i) = road_velocity_index(vr) {
+            return Ok(drive.road_velocities[i]);
+        }
+        if let Some(j) = valve_index(vr) {
+            return Ok(drive.valves[j]);
+        }
+        if let Some(value) = real_value(self.params(), vr).or_else(|| calculated(self.params(), vr)) {
+            return Ok(value);
+        }
+        match STATIC_WHEEL_LOADS.iter().position(|&v| v == vr) {
+            Some(i) => {
+                let sim = &motion(&mut self.stage, &self.drive)?.sim;
+                Ok(sim.static_wheel_loads().ok_or("the static stiffness has no static equilibrium")?[i])
+            }
+            None => Err(format!("value reference {vr} is not a Real")),
+        }
     }
 }
 
 impl Values for VehicleCargo {
+    /// The stepping path (outputs already computed for this point) is small enough to inline
+    /// into the FMI layer; everything else is in `read_real`.
+    #[inline]
     fn get_real(&mut self, vr: u32) -> ModelResult<f64> {
-        let c = &mut self.configuration;
-        if let Some(i) = input_index(vr) {
-            return Ok(c.inputs[i]);
-        }
-        if let Some(i) = road_velocity_index(vr) {
-            return Ok(c.road_velocities[i]);
-        }
-        if let Some(j) = valve_index(vr) {
-            return Ok(c.valves[j]);
-        }
-        if let Some(value) = real_parameter(&mut c.params, vr) {
-            return Ok(*value);
-        }
-        match calculated(&c.params, vr) {
-            Some(value) => Ok(value),
-            None => self.equilibrium()?.get_real(vr),
-        }
-    }
-
-    fn set_real(&mut self, vr: u32, value: f64) -> ModelResult<()> {
-        self.equilibrium = None;
-        if let Some(i) = input_index(vr) {
-            self.configuration.inputs[i] = value;
-            return Ok(());
-        }
-        if let Some(i) = road_velocity_index(vr) {
-            self.configuration.road_velocities[i] = value;
-            return Ok(());
-        }
-        if let Some(j) = valve_index(vr) {
-            self.configuration.valves[j] = value;
-            return Ok(());
-        }
-        self.set_parameter(vr, value)
-    }
-
-    fn get_integer(&mut self, vr: u32) -> ModelResult<i32> {
-        enumeration(&self.configuration.params, vr)
-    }
-
-    fn set_integer(&mut self, vr: u32, value: i32) -> ModelResult<()> {
-        self.equilibrium = None;
-        let params = &mut self.configuration.params;
-        match vr {
-            vr::REARSUSPENSION => {
-                params.rear_suspension = suspension(item(value, variables::SuspensionType::from_value)?)
+        if let Stage::Running(motion) = &self.stage {
+            if motion.valid[0] && GROUPS.get(vr as usize) == Some(&Group::Accelerations) {
+                return Ok(motion.observed[vr as usize]);
             }
-            vr::INTEGRATOR => params.integrator = integrator(item(value, variables::Integrator::from_value)?),
-            vr::LEVELLING => params.levelling = levelling(item(value, variables::Levelling::from_value)?),
-            vr::MODELTYPE => params.model_type = model_type(item(value, variables::ModelType::from_value)?),
-            _ => return Err(format!("value reference {vr} is not an Integer")),
         }
+        self.read_real(vr)
+    }
+
+    /// Inputs, the stepping path, are inlined; parameters go to their own.
+    #[inline]
+    fn set_real(&mut self, vr: u32, value: f64) -> ModelResult<()> {
+        if let Some(i) = input_index(vr) {
+            self.drive.inputs[i] = value;
+        } else if let Some(i) = road_velocity_index(vr) {
+            self.drive.road_velocities[i] = value;
+        } else if let Some(j) = valve_index(vr) {
+            self.drive.valves[j] = value;
+        } else {
+            return self.set_parameter(|params| {
+                *real_parameter(params, vr).ok_or_else(|| format!("value reference {vr} is not a parameter"))? = value;
+                Ok(())
+            });
+        }
+        self.moved();
         Ok(())
     }
 
-    fn set_input_derivative(&mut self, vr: u32, value: f64) -> ModelResult<()> {
-        self.equilibrium = None;
-        set_slope(&mut self.configuration.slopes, vr, value)
+    fn get_integer(&mut self, vr: u32) -> ModelResult<i32> {
+        enumeration(self.params(), vr)
     }
 
-    fn output_derivative(&mut self, vr: u32) -> ModelResult<f64> {
-        self.equilibrium()?.output_rate(vr)
-    }
-
-    /// J·dv is the change of the unknowns when the inputs move by dv, the equilibrium following
-    /// them: from zero for the linear model, about the configured inputs for the nonlinear one
-    /// (the states are no knowns before the run).
-    fn directional_derivative(&mut self, unknowns: &[u32], knowns: &[u32], dv_known: &[f64]) -> ModelResult<Vec<f64>> {
-        let mut probe = self.configuration.clone();
-        probe.slopes = Inputs::zeros();
-        let about = (probe.params.model_type == ModelType::Nonlinear).then(|| Point {
-            q: probe.inputs,
-            q_vel: probe.road_velocities,
-            ..Point::origin()
-        });
-        linear_response(unknowns, knowns, dv_known, about, |point| {
-            if point.x.iter().any(|&v| v != 0.0) {
-                return Err("the continuous states are knowns once the model runs, not before".into());
+    /// The enumerations are fixed parameters: the FMI layer sets them before the run only.
+    fn set_integer(&mut self, vr: u32, value: i32) -> ModelResult<()> {
+        self.set_parameter(|params| {
+            match vr {
+                vr::REARSUSPENSION => {
+                    params.rear_suspension = suspension(item(value, variables::SuspensionType::from_value)?)
+                }
+                vr::INTEGRATOR => params.integrator = integrator(item(value, variables::Integrator::from_value)?),
+                vr::LEVELLING => params.levelling = levelling(item(value, variables::Levelling::from_value)?),
+                vr::MODELTYPE => params.model_type = model_type(item(value, variables::ModelType::from_value)?),
+                _ => return Err(format!("value reference {vr} is not an Integer")),
             }
-            (probe.inputs, probe.road_velocities) = (point.q, point.q_vel);
-            Ok(Run::at_equilibrium(&probe)?.observe().to_vec())
+            Ok(())
         })
     }
 
-    fn serialize(&self, out: &mut Writer) {
-        self.configuration.write(out);
+    /// The derivative moves what the point reads of the road's rate (the wheel loads, the
+    /// state derivatives): those values are recomputed.
+    fn set_input_derivative(&mut self, vr: u32, value: f64) -> ModelResult<()> {
+        set_slope(&mut self.drive.slopes, vr, value)?;
+        self.moved();
+        Ok(())
     }
 
-    fn deserialize(input: &mut Reader) -> ModelResult<Self> {
-        Ok(VehicleCargo { configuration: Configuration::read(input)?, equilibrium: None })
+    fn output_derivative(&mut self, vr: u32) -> ModelResult<f64> {
+        motion(&mut self.stage, &self.drive)?.output_rate(&self.drive, vr)
+    }
+
+    /// Before the run the equilibrium follows the inputs; in the run, about the current point
+    /// with the states among the knowns ([`derivatives`]).
+    fn directional_derivative(&mut self, unknowns: &[u32], knowns: &[u32], dv_known: &[f64]) -> ModelResult<Vec<f64>> {
+        match &mut self.stage {
+            Stage::Configuring { params, .. } => {
+                derivatives::equilibrium_response(params, &self.drive, unknowns, knowns, dv_known)
+            }
+            Stage::Running(motion) => motion.directional_derivative(&self.drive, unknowns, knowns, dv_known),
+        }
     }
 }
 
@@ -307,24 +309,29 @@ impl Model for VehicleCargo {
     const GUID: &'static str = GUID;
     const VARIABLES: &'static [Variable] = &VARIABLES;
     const MODEL_EXCHANGE: bool = variables::MODEL_EXCHANGE;
-    type Running = Run;
 
     fn new() -> Self {
-        VehicleCargo { configuration: Configuration::default(), equilibrium: None }
+        VehicleCargo {
+            drive: Drive::default(),
+            stage: Stage::Configuring { params: Box::default(), equilibrium: None },
+        }
     }
 
-    fn start(&mut self) -> ModelResult<Run> {
-        match self.equilibrium.take() {
-            Some(run) => Ok(run),
-            None => Run::at_equilibrium(&self.configuration),
+    /// The run starts at the equilibrium (the one already read, if any).
+    fn start(&mut self) -> ModelResult<()> {
+        motion(&mut self.stage, &self.drive)?;
+        if let Stage::Configuring { equilibrium, .. } = &mut self.stage {
+            let motion = equilibrium.take().expect("built above");
+            self.stage = Stage::Running(motion);
         }
+        Ok(())
     }
 
     /// Air springs whose P10 does not carry the load are stiffer or softer than the truck's
     /// (the paper sets P10 per load case, so it is not an error); and a parameter set so stiff
     /// that the explicit adaptive integrator will crawl (legal, but a host should hear it).
     fn warnings(&self) -> Vec<String> {
-        let p = &self.configuration.params;
+        let p = self.params();
         let mut warnings = Vec::new();
         let mismatch = p.p10_mismatch();
         if p.rear_suspension == Suspension::Air && !p.levelling && mismatch.abs() > P10_TOLERANCE {
@@ -350,68 +357,39 @@ impl Model for VehicleCargo {
         }
         warnings
     }
-}
 
-/// Inputs' step of the central difference about a nonlinear point, m: the nonlinear outputs
-/// are smooth in the inputs away from a contact change (the wheel loads are linear there), so
-/// the difference's error is that of rounding, about 1e-16/1e-7 of the derivative.
-const NONLINEAR_PROBE: f64 = 1e-7;
-
-/// J·dv from the values `observe` gives at moved points (inputs, road velocities, state
-/// deviations in the interface's units). For a linear map (`about` None): at the origin and at
-/// dv, the seed scaled to unit size and the answer scaled back (linear, and a seed of any finite
-/// size cannot overflow the probe). About a nonlinear point: the central difference of the unit
-/// seed times NONLINEAR_PROBE. Calculated parameters do not depend on inputs.
-fn linear_response(
-    unknowns: &[u32],
-    knowns: &[u32],
-    dv_known: &[f64],
-    about: Option<Point>,
-    mut observe: impl FnMut(&Point) -> ModelResult<Vec<f64>>,
-) -> ModelResult<Vec<f64>> {
-    let scale = dv_known.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-    if scale == 0.0 {
-        return Ok(vec![0.0; unknowns.len()]);
+    /// The FMI layer steps a running model only.
+    fn do_step(&mut self, h: f64) -> Outcome<()> {
+        let Stage::Running(motion) = &mut self.stage else {
+            return Err("the run has not started".into());
+        };
+        motion.step(&mut self.drive, h)
     }
-    let mut seed = Point::origin();
-    for (&vr, &dv) in knowns.iter().zip(dv_known) {
-        // No output (nor the equilibrium, whose chambers are balanced) depends directly on
-        // an orifice's opening: a valve's column of J is zero.
-        if let Some(i) = input_index(vr) {
-            seed.q[i] += dv / scale;
-        } else if let Some(i) = road_velocity_index(vr) {
-            seed.q_vel[i] += dv / scale;
-        } else if let Some(k) = STATES.iter().position(|s| s.state == vr) {
-            seed.x[k] += dv / scale;
-        } else if valve_index(vr).is_none() {
-            return Err(format!("value reference {vr} is not an input or a continuous state"));
+
+    /// The conditions of the mode's range that fail here for the first time in the run.
+    fn news(&mut self) -> Vec<String> {
+        match &mut self.stage {
+            Stage::Running(motion) => motion.news(&self.drive),
+            Stage::Configuring { .. } => Vec::new(),
         }
     }
-    let (base, moved, step) = match about {
-        None => (observe(&Point::origin())?, observe(&seed)?, 1.0),
-        Some(at) => (
-            observe(&at.moved(&seed, -NONLINEAR_PROBE))?,
-            observe(&at.moved(&seed, NONLINEAR_PROBE))?,
-            2.0 * NONLINEAR_PROBE,
-        ),
-    };
-    let derivatives: Vec<f64> = unknowns
-        .iter()
-        .map(|&vr| match VARIABLES[vr as usize].causality {
-            Causality::CalculatedParameter => 0.0,
-            _ if vr == vr::OUT_OF_RANGE => 0.0, // piecewise constant
-            _ => (moved[vr as usize] - base[vr as usize]) / step * scale,
-        })
-        .collect();
-    match derivatives.iter().all(|d| d.is_finite()) {
-        true => Ok(derivatives),
-        false => Err("the directional derivative overflows for this seed".into()),
-    }
-}
 
-/// The Real parameters, in value-reference order (the layout of a serialized state).
-fn real_parameters() -> impl Iterator<Item = u32> {
-    REAL_PARAMETERS.iter().map(|&(vr, _, _)| vr)
+    /// The parameters and the drive, then in the run its state.
+    fn serialize(&self, out: &mut Writer, _running: bool) {
+        configuration::write(self.params(), &self.drive, out);
+        if let Stage::Running(motion) = &self.stage {
+            motion.write(out);
+        }
+    }
+
+    fn deserialize(input: &mut Reader, running: bool) -> ModelResult<Self> {
+        let (params, drive) = configuration::read(input)?;
+        let stage = match running {
+            true => Stage::Running(Motion::read(input, params, &drive)?),
+            false => Stage::Configuring { params: Box::new(params), equilibrium: None },
+        };
+        Ok(VehicleCargo { drive, stage })
+    }
 }
 
 /// The road input `vr` is, in q1–q4 order.
@@ -422,6 +400,11 @@ fn input_index(vr: u32) -> Option<usize> {
 /// The road velocity `vr` is, in q1–q4 order.
 fn road_velocity_index(vr: u32) -> Option<usize> {
     ROAD_VELOCITIES.iter().position(|&v| v == vr)
+}
+
+/// The index among the continuous states of the state `vr`, if it is one.
+fn state_index(vr: u32) -> Option<usize> {
+    STATES.iter().position(|s| s.state == vr)
 }
 
 /// The orifice `vr` opens (0 rear-left, 1 rear-right).
@@ -438,22 +421,6 @@ fn set_slope(slopes: &mut Inputs, vr: u32, value: f64) -> ModelResult<()> {
         None => return Err(format!("value reference {vr} is not an input")),
     }
     Ok(())
-}
-
-fn four(values: &[f64]) -> ModelResult<Inputs> {
-    match values.len() {
-        4 => Ok(Inputs::from_column_slice(finite(values)?)),
-        n => Err(format!("expected 4 input values in the state, found {n}")),
-    }
-}
-
-/// Refuses restored numbers that are not finite (a hostile or corrupted blob with a valid
-/// checksum must not make the model run on NaN).
-fn finite(values: &[f64]) -> ModelResult<&[f64]> {
-    match values.iter().all(|v| v.is_finite()) {
-        true => Ok(values),
-        false => Err("the serialized state holds numbers that are not finite".into()),
-    }
 }
 
 #[cfg(test)]

@@ -7,9 +7,9 @@
 //! nonlinear mode's temperatures as deviations from T0 in K), so one map serves both; the
 //! nonlinear mode adds its contacts as event indicators.
 
-use super::run::{Run, TEMPERATURES};
+use super::motion::TEMPERATURES;
 use super::variables::{vr, EVENT_INDICATORS, STATES, VARIABLES};
-use super::{VehicleCargo, DOF_LOCALS, PRESSURES};
+use super::{motion, Stage, VehicleCargo, DOF_LOCALS, PRESSURES};
 use crate::fmi::{ContinuousState, ContinuousStates, ModelError, ModelResult, Outcome};
 use crate::model::nonlinear::{temperature_state, EVENTS};
 use crate::model::state_space::{pressure_state, PRESSURE_UNIT};
@@ -177,12 +177,13 @@ impl Point {
 // The modelDescription's numberOfEventIndicators is the physics' count of contacts.
 const _: () = assert!(EVENT_INDICATORS == EVENTS, "numberOfEventIndicators is not the model's contact count");
 
-impl ContinuousStates for Run {
+/// Before the run, the states and derivatives of the equilibrium it would start from.
+impl ContinuousStates for VehicleCargo {
     const STATES: &'static [ContinuousState] = &STATES;
     const EVENT_INDICATORS: usize = EVENT_INDICATORS;
 
     fn continuous_states(&mut self, out: &mut [f64]) -> ModelResult<()> {
-        let sim = self.simulation();
+        let sim = &motion(&mut self.stage, &self.drive)?.sim;
         for (out, slot) in out.iter_mut().zip(SLOTS) {
             *out = slot.value(sim, sim.state());
         }
@@ -193,17 +194,20 @@ impl ContinuousStates for Run {
     /// temperatures in the linear mode: their values are ignored (they read back as P10, T0).
     /// States outside the model's domain are discarded, naming the ones that put them there.
     fn set_continuous_states(&mut self, values: &[f64]) -> Outcome<()> {
-        let sim = self.simulation();
+        let Stage::Running(motion) = &mut self.stage else {
+            return Err("the continuous states can be set once the model runs, not before".into());
+        };
+        let sim = &motion.sim;
         let mut x = sim.state().clone();
         for (&value, slot) in values.iter().zip(SLOTS) {
             if let Some(i) = slot.index(sim) {
                 x[i] = slot.to_simulation(sim, value, true);
             }
         }
-        match self.set_state(x.as_slice()) {
+        match motion.set_state(x.as_slice()) {
             Ok(()) => Ok(()),
             Err(Refusal::OutsideDomain { states, reason }) => {
-                let sim = self.simulation();
+                let sim = &motion.sim;
                 let named: Vec<String> = (0..STATE_COUNT)
                     .filter(|&k| SLOTS[k].index(sim).is_some_and(|i| states.contains(&i)))
                     .map(|k| {
@@ -217,10 +221,10 @@ impl ContinuousStates for Run {
     }
 
     fn derivatives(&mut self, out: &mut [f64]) -> ModelResult<()> {
-        let xdot = self.state_rate()?;
-        let sim = self.simulation();
+        let motion = motion(&mut self.stage, &self.drive)?;
+        let xdot = motion.state_rate(&self.drive)?;
         for (out, slot) in out.iter_mut().zip(SLOTS) {
-            *out = slot.rate(sim, &xdot);
+            *out = slot.rate(&motion.sim, &xdot);
         }
         Ok(())
     }
@@ -229,31 +233,9 @@ impl ContinuousStates for Run {
     /// corners): each one's total load or compression over its static one, zero where it opens.
     fn event_indicators(&mut self, out: &mut [f64]) -> ModelResult<()> {
         let mut z = [0.0; EVENTS];
-        self.events(&mut z);
+        motion(&mut self.stage, &self.drive)?.events(&self.drive, &mut z);
         out.copy_from_slice(&z);
         Ok(())
-    }
-}
-
-/// Before the run: the states and derivatives of the equilibrium it would start from.
-impl ContinuousStates for VehicleCargo {
-    const STATES: &'static [ContinuousState] = &STATES;
-    const EVENT_INDICATORS: usize = EVENT_INDICATORS;
-
-    fn continuous_states(&mut self, out: &mut [f64]) -> ModelResult<()> {
-        self.equilibrium()?.continuous_states(out)
-    }
-
-    fn set_continuous_states(&mut self, _: &[f64]) -> Outcome<()> {
-        Err("the continuous states can be set once the model runs, not before".into())
-    }
-
-    fn derivatives(&mut self, out: &mut [f64]) -> ModelResult<()> {
-        self.equilibrium()?.derivatives(out)
-    }
-
-    fn event_indicators(&mut self, out: &mut [f64]) -> ModelResult<()> {
-        self.equilibrium()?.event_indicators(out)
     }
 }
 

@@ -2,7 +2,7 @@
 //! serialization, derivatives.
 
 use super::*;
-use crate::fmi::{Running, ValueType};
+use crate::fmi::{Causality, ValueType};
 
 /// The XML's start values are the physics defaults, so the FMU starts where it says.
 #[test]
@@ -19,7 +19,8 @@ fn start_values_of_the_xml_are_the_models_defaults() {
 
 #[test]
 fn every_variable_can_be_read() {
-    let mut m = VehicleCargo::new().start().unwrap();
+    let mut m = VehicleCargo::new();
+    m.start().unwrap();
     for v in VARIABLES.iter() {
         let value = match v.value_type {
             ValueType::Real => m.get_real(v.vr).unwrap(),
@@ -44,15 +45,16 @@ fn every_parameter_maps_to_its_own_field() {
     }
 }
 
-fn running(q: [f64; 4]) -> Run {
+fn running(q: [f64; 4]) -> VehicleCargo {
     let mut m = VehicleCargo::new();
     for (vr, value) in INPUTS.into_iter().zip(q) {
         m.set_real(vr, value).unwrap();
     }
-    m.start().unwrap()
+    m.start().unwrap();
+    m
 }
 
-fn outputs(m: &mut impl Values) -> Vec<f64> {
+fn outputs(m: &mut VehicleCargo) -> Vec<f64> {
     VARIABLES.iter().filter(|v| v.causality == Causality::Output).map(|v| m.get_real(v.vr).unwrap()).collect()
 }
 
@@ -63,9 +65,9 @@ fn a_serialized_state_continues_identically() {
     a.do_step(0.01).unwrap();
     a.set_input_derivative(vr::Q2, 0.3).unwrap();
     let mut bytes = Writer::default();
-    a.serialize(&mut bytes);
+    a.serialize(&mut bytes, true);
     let mut reader = Reader::new(&bytes.0);
-    let mut b = Run::deserialize(&mut reader).unwrap();
+    let mut b = VehicleCargo::deserialize(&mut reader, true).unwrap();
     reader.finish().unwrap();
     for m in [&mut a, &mut b] {
         for _ in 0..50 {
@@ -111,9 +113,9 @@ fn directional_derivatives_equal_finite_differences() {
 /// second-order forward differences of the outputs over a short step.
 #[test]
 fn output_derivatives_equal_finite_differences() {
-    let mut c = VehicleCargo::new();
-    c.set_real(vr::CTRL, 800.0).unwrap();
-    let mut m = c.start().unwrap();
+    let mut m = VehicleCargo::new();
+    m.set_real(vr::CTRL, 800.0).unwrap();
+    m.start().unwrap();
     m.set_real(vr::Q1, 0.02).unwrap();
     m.set_real(vr::Q3, -0.01).unwrap();
     m.do_step(0.05).unwrap();
@@ -170,7 +172,7 @@ fn constant_road_offsets_keep_the_outputs_at_zero() {
     for (i, vr) in INPUTS.into_iter().enumerate() {
         m.set_real(vr, 0.01 * (i as f64 + 1.0)).unwrap();
     }
-    let mut m = m.start().unwrap();
+    m.start().unwrap();
     for _ in 0..100 {
         m.do_step(0.0025).unwrap();
     }

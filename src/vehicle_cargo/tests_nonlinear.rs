@@ -2,7 +2,7 @@
 //! bit, output derivatives and directional derivatives against differences.
 
 use super::*;
-use crate::fmi::Running;
+use crate::fmi::Causality;
 
 fn nonlinear() -> VehicleCargo {
     let mut m = VehicleCargo::new();
@@ -11,12 +11,23 @@ fn nonlinear() -> VehicleCargo {
     m
 }
 
+fn started(mut m: VehicleCargo) -> VehicleCargo {
+    m.start().unwrap();
+    m
+}
+
+/// Every output and local of the current point.
+fn observed(m: &mut VehicleCargo) -> Vec<f64> {
+    let Stage::Running(motion) = &mut m.stage else { panic!("not running") };
+    motion.observe(&m.drive).to_vec()
+}
+
 fn bump(t: f64) -> [f64; 4] {
     let q = 0.04 * (-((t - 0.1) / 0.03).powi(2)).exp();
     [q, q, 0.5 * q, 0.5 * q]
 }
 
-fn drive(run: &mut Run, from: usize, to: usize, h: f64) {
+fn drive(run: &mut VehicleCargo, from: usize, to: usize, h: f64) {
     for k in from..to {
         for (vr, value) in INPUTS.into_iter().zip(bump(k as f64 * h)) {
             run.set_real(vr, value).unwrap();
@@ -37,21 +48,21 @@ fn nonlinear_with_the_exact_integrator_is_refused_with_the_reason() {
 #[test]
 fn a_serialized_nonlinear_state_continues_identically() {
     let h = 0.0025;
-    let mut original = nonlinear().start().unwrap();
+    let mut original = started(nonlinear());
     drive(&mut original, 0, 40, h);
     let mut out = Writer::default();
-    original.serialize(&mut out);
-    let mut restored = Run::deserialize(&mut Reader::new(&out.0)).unwrap();
+    original.serialize(&mut out, true);
+    let mut restored = VehicleCargo::deserialize(&mut Reader::new(&out.0), true).unwrap();
     drive(&mut original, 40, 120, h);
     drive(&mut restored, 40, 120, h);
-    let (a, b) = (original.observe().to_vec(), restored.observe().to_vec());
+    let (a, b) = (observed(&mut original), observed(&mut restored));
     assert!(a.iter().zip(&b).all(|(x, y)| x.to_bits() == y.to_bits() || (x.is_nan() && y.is_nan())));
 }
 
 /// Every output's derivative against the central difference of two short steps.
 #[test]
 fn output_derivatives_match_differences_in_time() {
-    let mut run = nonlinear().start().unwrap();
+    let mut run = started(nonlinear());
     drive(&mut run, 0, 30, 0.0025);
     let (mut before, mut after, mut half) = (run.clone(), run.clone(), run.clone());
     let dt = 1e-6;
@@ -78,7 +89,7 @@ fn output_derivatives_match_differences_in_time() {
 /// About a running point only the wheel loads feed through, with the tyres' stiffness.
 #[test]
 fn directional_derivatives_are_the_tyres_stiffness() {
-    let mut run = nonlinear().start().unwrap();
+    let mut run = started(nonlinear());
     drive(&mut run, 0, 10, 0.0025);
     let unknowns = [vr::WHEEL_LOAD_FL, vr::WHEEL_LOAD_RR, vr::FLOOR_ACC_Z];
     let d = run.directional_derivative(&unknowns, &[vr::Q1, vr::Q4], &[1.0, 2.0]).unwrap();

@@ -1,7 +1,7 @@
-//! The glue between the FMI layer and the control laws: which variable is which quantity. The
-//! configuring half ([`ValveController`]: parameters and sensors) and the running half
-//! ([`Control`]: also the two sides' valves, dwell timers and frequency estimators); the FMI
-//! layer holds one or the other.
+//! The glue between the FMI layer and the control laws: which variable is which quantity.
+//! One type for the whole life ([`ValveController`]: parameters, sensors and the two sides'
+//! valves, dwell timers and frequency estimators), as the sides before the run are the ones the
+//! parameters make.
 //!
 //! Outputs are computed when they are read, from the current inputs and state, so a value read
 //! after fmi2SetReal of an input reflects it (the outputs depend on the inputs directly, as the
@@ -11,7 +11,7 @@ use std::collections::VecDeque;
 
 use crate::control::{Estimator, HalfWave, Params, Sensors, Side, Strategy, Valve};
 use crate::variables::{vr, ValveStrategy, GUID, REAL_PARAMETERS, VARIABLES};
-use fmi2::{Model, ModelResult, Outcome, Reader, Running, Values, Variable, Writer};
+use fmi2::{Model, ModelResult, Outcome, Reader, Values, Variable, Writer};
 
 /// Each side's inputs (rear-left, rear-right): h, h_vel, body_z_vel.
 pub const INPUTS: [[u32; 3]; 2] =
@@ -41,19 +41,20 @@ fn strategy_item(strategy: Strategy) -> ValveStrategy {
     }
 }
 
-/// The configuring half: parameters and the sensors' current values.
+/// Parameters, the sensors' current values and each side's controller.
 #[derive(Clone)]
 pub struct ValveController {
-    params: Params,
-    sensors: [Sensors; 2],
-}
-
-/// The running half: the configuration, frozen, and each side's controller.
-#[derive(Clone)]
-pub struct Control {
     pub(crate) params: Params,
     pub(crate) sensors: [Sensors; 2],
+    /// Before the run, as the parameters make them (remade when one changes: the FMI layer lets
+    /// parameters change before the run only); from its start on, stepping.
     pub(crate) sides: [Side; 2],
+}
+
+/// Both sides as `params` make them, before the first step.
+fn fresh_sides(params: &Params) -> [Side; 2] {
+    let side = Side::new(params);
+    [side.clone(), side]
 }
 
 /// The field behind each Real parameter of the XML: the one place that maps them (a test checks
@@ -81,30 +82,6 @@ fn sensor(sensors: &mut [Sensors; 2], vr: u32) -> Option<&mut f64> {
     Some([&mut s.h, &mut s.h_vel, &mut s.body_z_vel].into_iter().nth(which).unwrap())
 }
 
-/// Any Real: a parameter, an input, or what the sides say for the current inputs.
-fn get_real(params: &Params, sensors: &[Sensors; 2], sides: &[Side; 2], vr: u32) -> ModelResult<f64> {
-    if let Some(value) = real_parameter(&mut params.clone(), vr) {
-        return Ok(*value);
-    }
-    if let Some(value) = sensor(&mut sensors.clone(), vr) {
-        return Ok(*value);
-    }
-    if let Some(i) = VALVES.iter().position(|&v| v == vr) {
-        return Ok(sides[i].command(params, sensors[i]).value());
-    }
-    if let Some(i) = FREQUENCIES.iter().position(|&v| v == vr) {
-        return Ok(sides[i].next(params, sensors[i]).1.frequency());
-    }
-    Err(format!("value reference {vr} is not a Real"))
-}
-
-fn get_integer(params: &Params, vr: u32) -> ModelResult<i32> {
-    match vr {
-        vr::STRATEGY => Ok(strategy_item(params.strategy) as i32),
-        _ => Err(format!("value reference {vr} is not an Integer")),
-    }
-}
-
 /// Refuses a restored value outside its declared range.
 fn checked(vr: u32, value: f64) -> ModelResult<f64> {
     let v: &Variable = &VARIABLES[vr as usize];
@@ -114,7 +91,7 @@ fn checked(vr: u32, value: f64) -> ModelResult<f64> {
     }
 }
 
-/// Parameters (the Reals, then the strategy) and sensors: what both halves save first.
+/// Parameters (the Reals, then the strategy) and sensors: what a state saves first.
 fn write_configuration(params: &Params, sensors: &[Sensors; 2], out: &mut Writer) {
     let mut params = params.clone();
     let reals: Vec<f64> = real_parameters().map(|vr| *real_parameter(&mut params, vr).unwrap()).collect();
@@ -126,7 +103,7 @@ fn write_configuration(params: &Params, sensors: &[Sensors; 2], out: &mut Writer
 }
 
 /// What `write_configuration` wrote, each value checked as fmi2Set* would (the consistency of
-/// the parameters is the running half's: before initialization any values in range may be set).
+/// the parameters is the run's: before initialization any values in range may be set).
 fn read_configuration(input: &mut Reader) -> ModelResult<(Params, [Sensors; 2])> {
     let mut params = Params::default();
     let reals = input.f64s()?;
@@ -204,9 +181,21 @@ fn read_side(input: &mut Reader, params: &Params, h: u32) -> ModelResult<Side> {
 }
 
 impl Values for ValveController {
+    /// Any Real: a parameter, an input, or what the sides say for the current inputs.
     fn get_real(&mut self, vr: u32) -> ModelResult<f64> {
-        let side = Side::new(&self.params);
-        get_real(&self.params, &self.sensors, &[side.clone(), side], vr)
+        if let Some(value) = real_parameter(&mut self.params, vr) {
+            return Ok(*value);
+        }
+        if let Some(value) = sensor(&mut self.sensors, vr) {
+            return Ok(*value);
+        }
+        if let Some(i) = VALVES.iter().position(|&v| v == vr) {
+            return Ok(self.sides[i].command(&self.params, self.sensors[i]).value());
+        }
+        if let Some(i) = FREQUENCIES.iter().position(|&v| v == vr) {
+            return Ok(self.sides[i].next(&self.params, self.sensors[i]).1.frequency());
+        }
+        Err(format!("value reference {vr} is not a Real"))
     }
 
     fn set_real(&mut self, vr: u32, value: f64) -> ModelResult<()> {
@@ -216,11 +205,15 @@ impl Values for ValveController {
         }
         *real_parameter(&mut self.params, vr).ok_or_else(|| format!("value reference {vr} is not a parameter"))? =
             value;
+        self.sides = fresh_sides(&self.params);
         Ok(())
     }
 
     fn get_integer(&mut self, vr: u32) -> ModelResult<i32> {
-        get_integer(&self.params, vr)
+        match vr {
+            vr::STRATEGY => Ok(strategy_item(self.params.strategy) as i32),
+            _ => Err(format!("value reference {vr} is not an Integer")),
+        }
     }
 
     fn set_integer(&mut self, vr: u32, value: i32) -> ModelResult<()> {
@@ -230,81 +223,16 @@ impl Values for ValveController {
         let item =
             ValveStrategy::from_value(value).ok_or_else(|| format!("{value} is not an item of ValveStrategy"))?;
         self.params.strategy = strategy(item);
+        self.sides = fresh_sides(&self.params);
         Ok(())
     }
 
     fn set_input_derivative(&mut self, _vr: u32, _value: f64) -> ModelResult<()> {
-        Err(NO_INPUT_DERIVATIVES.into())
+        Err("ValveController samples its inputs at the communication points and does not use their derivatives (canInterpolateInputs = false)".into())
     }
 
     fn output_derivative(&mut self, _vr: u32) -> ModelResult<f64> {
-        Err(NO_OUTPUT_DERIVATIVES.into())
-    }
-
-    fn directional_derivative(&mut self, unknowns: &[u32], _knowns: &[u32], _dv: &[f64]) -> ModelResult<Vec<f64>> {
-        Ok(vec![0.0; unknowns.len()])
-    }
-
-    fn serialize(&self, out: &mut Writer) {
-        write_configuration(&self.params, &self.sensors, out);
-    }
-
-    fn deserialize(input: &mut Reader) -> ModelResult<Self> {
-        let (params, sensors) = read_configuration(input)?;
-        Ok(ValveController { params, sensors })
-    }
-}
-
-const NO_INPUT_DERIVATIVES: &str =
-    "ValveController samples its inputs at the communication points and does not use their derivatives (canInterpolateInputs = false)";
-const NO_OUTPUT_DERIVATIVES: &str =
-    "ValveController provides no output derivatives (maxOutputDerivativeOrder = 0): its outputs are switched, 0 or 1";
-
-impl Model for ValveController {
-    const GUID: &'static str = GUID;
-    const VARIABLES: &'static [Variable] = &VARIABLES;
-    type Running = Control;
-
-    fn new() -> Self {
-        ValveController { params: Params::default(), sensors: [Sensors::default(); 2] }
-    }
-
-    /// Refuses a parameter set the laws cannot work with (the declared ranges are checked by
-    /// the FMI layer when they are set).
-    fn start(&mut self) -> ModelResult<Control> {
-        self.params.check()?;
-        let side = Side::new(&self.params);
-        Ok(Control { params: self.params.clone(), sensors: self.sensors, sides: [side.clone(), side] })
-    }
-}
-
-impl Values for Control {
-    fn get_real(&mut self, vr: u32) -> ModelResult<f64> {
-        get_real(&self.params, &self.sensors, &self.sides, vr)
-    }
-
-    /// Only the inputs move during the run (every parameter is fixed).
-    fn set_real(&mut self, vr: u32, value: f64) -> ModelResult<()> {
-        let slot =
-            sensor(&mut self.sensors, vr).ok_or_else(|| format!("value reference {vr} is fixed during the run"))?;
-        *slot = value;
-        Ok(())
-    }
-
-    fn get_integer(&mut self, vr: u32) -> ModelResult<i32> {
-        get_integer(&self.params, vr)
-    }
-
-    fn set_integer(&mut self, vr: u32, _: i32) -> ModelResult<()> {
-        Err(format!("value reference {vr} is fixed during the run"))
-    }
-
-    fn set_input_derivative(&mut self, _vr: u32, _value: f64) -> ModelResult<()> {
-        Err(NO_INPUT_DERIVATIVES.into())
-    }
-
-    fn output_derivative(&mut self, _vr: u32) -> ModelResult<f64> {
-        Err(NO_OUTPUT_DERIVATIVES.into())
+        Err("ValveController provides no output derivatives (maxOutputDerivativeOrder = 0): its outputs are switched, 0 or 1".into())
     }
 
     /// The valves are piecewise constant in the inputs: zero wherever the derivative exists
@@ -312,23 +240,23 @@ impl Values for Control {
     fn directional_derivative(&mut self, unknowns: &[u32], _knowns: &[u32], _dv: &[f64]) -> ModelResult<Vec<f64>> {
         Ok(vec![0.0; unknowns.len()])
     }
-
-    fn serialize(&self, out: &mut Writer) {
-        write_configuration(&self.params, &self.sensors, out);
-        self.sides.iter().for_each(|side| write_side(side, out));
-    }
-
-    /// A run was started from consistent parameters (`start`), so a restored one must hold them.
-    fn deserialize(input: &mut Reader) -> ModelResult<Self> {
-        let (params, sensors) = read_configuration(input)?;
-        params.check().map_err(|e| format!("the state's parameters: {e}"))?;
-        let left = read_side(input, &params, vr::H_RL)?;
-        let right = read_side(input, &params, vr::H_RR)?;
-        Ok(Control { params, sensors, sides: [left, right] })
-    }
 }
 
-impl Running for Control {
+impl Model for ValveController {
+    const GUID: &'static str = GUID;
+    const VARIABLES: &'static [Variable] = &VARIABLES;
+
+    fn new() -> Self {
+        let params = Params::default();
+        ValveController { sides: fresh_sides(&params), params, sensors: [Sensors::default(); 2] }
+    }
+
+    /// Refuses a parameter set the laws cannot work with (the declared ranges are checked by
+    /// the FMI layer when they are set); the sides are those the parameters make.
+    fn start(&mut self) -> ModelResult<()> {
+        self.params.check()
+    }
+
     /// Commits each side's command and sample at the current point, then advances by `dt`. A
     /// step the strategy cannot work with is refused with the state as it was.
     fn do_step(&mut self, dt: f64) -> Outcome<()> {
@@ -337,6 +265,28 @@ impl Running for Control {
             side.step(&self.params, sensors, dt);
         }
         Ok(())
+    }
+
+    /// The configuration, then in the run the sides.
+    fn serialize(&self, out: &mut Writer, running: bool) {
+        write_configuration(&self.params, &self.sensors, out);
+        if running {
+            self.sides.iter().for_each(|side| write_side(side, out));
+        }
+    }
+
+    /// Before the run any values in range may have been set, consistent or not; a run was
+    /// started from consistent parameters (`start`), so a restored one must hold them.
+    fn deserialize(input: &mut Reader, running: bool) -> ModelResult<Self> {
+        let (params, sensors) = read_configuration(input)?;
+        let sides = match running {
+            false => fresh_sides(&params),
+            true => {
+                params.check().map_err(|e| format!("the state's parameters: {e}"))?;
+                [read_side(input, &params, vr::H_RL)?, read_side(input, &params, vr::H_RR)?]
+            }
+        };
+        Ok(ValveController { params, sensors, sides })
     }
 }
 

@@ -17,7 +17,6 @@ pub unsafe fn with_array<M, T>(
 ) -> Status
 where
     M: Model + ContinuousStates,
-    M::Running: ContinuousStates,
 {
     with::<Instance<M>>(c, function, |i| match array_mut(p, n, what) {
         Ok(values) => f(i, values),
@@ -28,7 +27,6 @@ where
 pub unsafe fn new_discrete_states<M>(c: Component, info: *mut EventInfo) -> Status
 where
     M: Model + ContinuousStates,
-    M::Running: ContinuousStates,
 {
     with::<Instance<M>>(c, "fmi2NewDiscreteStates", |i| match info.as_mut() {
         Some(info) => i.new_discrete_states(info),
@@ -39,7 +37,6 @@ where
 pub unsafe fn completed_integrator_step<M>(c: Component, enter_event: *mut Boolean, terminate: *mut Boolean) -> Status
 where
     M: Model + ContinuousStates,
-    M::Running: ContinuousStates,
 {
     with::<Instance<M>>(c, "fmi2CompletedIntegratorStep", |i| match (enter_event.as_mut(), terminate.as_mut()) {
         (Some(enter_event), Some(terminate)) => {
@@ -56,7 +53,6 @@ where
 pub unsafe fn set_continuous_states<M>(c: Component, x: *const Real, n: usize) -> Status
 where
     M: Model + ContinuousStates,
-    M::Running: ContinuousStates,
 {
     with::<Instance<M>>(c, "fmi2SetContinuousStates", |i| match array(x, n, "x[]") {
         Ok(x) => i.set_continuous_states(x, "x"),

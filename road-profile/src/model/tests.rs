@@ -21,13 +21,13 @@ fn run(steps: &[f64], speed: f64) -> Vec<(f64, [f64; 4])> {
     m.set_integer(vr::EVENT1_KIND, 1).unwrap();
     m.set_real(vr::EVENT1_POSITION, 3.0).unwrap();
     m.set_real(vr::SPEED, speed).unwrap();
-    let mut m = m.start().unwrap();
+    m.start().unwrap();
     let mut t = 0.0;
-    let mut out = vec![(0.0, m.wheels())];
+    let mut out = vec![(0.0, m.wheels().unwrap())];
     for &h in steps {
         m.do_step(h).unwrap();
         t += h;
-        out.push((t, m.wheels()));
+        out.push((t, m.wheels().unwrap()));
     }
     out
 }
@@ -52,7 +52,7 @@ fn the_distance_does_not_drift_with_the_number_of_steps() {
     let distance = |h: f64, n: usize| {
         let mut m = RoadProfile::new();
         m.set_real(vr::SPEED, 17.0).unwrap();
-        let mut m = m.start().unwrap();
+        m.start().unwrap();
         (0..n).for_each(|_| m.do_step(h).unwrap());
         m.get_real(vr::DISTANCE).unwrap()
     };
@@ -60,36 +60,43 @@ fn the_distance_does_not_drift_with_the_number_of_steps() {
     assert!((fine - 1020.0).abs() < 1e-12 && (coarse - 1020.0).abs() < 1e-12, "{fine} {coarse}");
 }
 
-fn bytes(m: &Drive) -> Vec<u8> {
+fn bytes(m: &RoadProfile) -> Vec<u8> {
     let mut w = Writer::default();
-    m.serialize(&mut w);
+    m.serialize(&mut w, true);
     w.0
 }
 
-fn restored(bytes: &[u8]) -> ModelResult<Drive> {
+fn restored(bytes: &[u8]) -> ModelResult<RoadProfile> {
     let mut r = Reader::new(bytes);
-    let m = Drive::deserialize(&mut r)?;
+    let m = RoadProfile::deserialize(&mut r, true)?;
     r.finish()?;
     Ok(m)
 }
 
-fn running() -> Drive {
-    let mut m = RoadProfile::new().start().unwrap();
+/// A model whose run has started.
+fn started() -> RoadProfile {
+    let mut m = RoadProfile::new();
+    m.start().unwrap();
+    m
+}
+
+fn running() -> RoadProfile {
+    let mut m = started();
     m.do_step(0.5).unwrap();
     m
 }
 
 /// `m.do_step(h)` is refused with a message containing `mentions`, and changes nothing.
 #[track_caller]
-fn refused(m: &mut Drive, h: f64, mentions: &str) -> String {
+fn refused(m: &mut RoadProfile, h: f64, mentions: &str) -> String {
     let before = bytes(m);
-    let q = m.wheels();
+    let q = m.wheels().unwrap();
     let error = m.do_step(h).expect_err("the step was taken");
     assert_eq!(error.kind, fmi2::Failure::Error, "a refused step of the road is an error");
     let message = error.message;
     assert!(message.contains(mentions), "{message:?} does not mention {mentions:?}");
     assert_eq!(bytes(m), before, "a refused step of {h} s changed the state");
-    assert_eq!(m.wheels(), q);
+    assert_eq!(m.wheels().unwrap(), q);
     message
 }
 
@@ -114,7 +121,7 @@ fn a_long_step_is_refused_at_once_and_the_longest_allowed_holds_one_wheelbase() 
     assert!(message.contains("a step of 50000.0 s at a mean speed of 20.0 m/s would advance the road by 1000000.0 m"));
     let h = MAX_ADVANCE / 20.0;
     m.do_step(h).unwrap();
-    let samples = m.road.profile.state().samples.len();
+    let samples = m.road().unwrap().profile.state().samples.len();
     assert!(samples <= (6.5 / SPACING) as usize + 3, "{samples} grid points held");
     // Just past the bound: refused.
     refused(&mut m, h * (1.0 + 1e-9), "one step may");
@@ -122,8 +129,8 @@ fn a_long_step_is_refused_at_once_and_the_longest_allowed_holds_one_wheelbase() 
 
 /// A run near the end of the road: a state holding the window there (building it by
 /// driving would take 1000 steps of 10 km).
-fn near_the_end(position: f64) -> Drive {
-    let mut m = RoadProfile::new().start().unwrap();
+fn near_the_end(position: f64) -> RoadProfile {
+    let mut m = started();
     let mut road = m.params.road().unwrap();
     let first = ((position - m.params.wheelbase - ORIGIN) / SPACING).floor() as u64;
     let state = ProfileState {
@@ -133,7 +140,7 @@ fn near_the_end(position: f64) -> Drive {
         samples: vec![[0.0; 2]; 400].into(),
     };
     road.profile = Profile::from_state(road.profile.class(), 0.0, state).unwrap();
-    (m.road, m.distance) = (road, position);
+    (m.road, m.distance) = (Some(road), position);
     restored(&bytes(&m)).expect("a state at the end of the road is one the FMU can be in")
 }
 
@@ -145,7 +152,7 @@ fn the_front_axle_stops_at_the_end_of_the_road() {
     refused(&mut m, 1.0, "beyond the end of the road at 10000000 m");
     m.do_step(0.5).unwrap();
     assert_eq!(m.get_real(vr::DISTANCE).unwrap(), MAX_DISTANCE);
-    assert!(m.wheels().iter().all(|q| q.is_finite()));
+    assert!(m.wheels().unwrap().iter().all(|q| q.is_finite()));
     refused(&mut m, 1e-3, "beyond the end of the road");
     m.set_real(vr::SPEED, 0.0).unwrap();
     m.do_step(1e6).unwrap();
@@ -172,10 +179,10 @@ fn a_speed_derivative_that_leaves_the_speed_range_is_refused() {
 fn states_the_fmu_cannot_be_in_are_refused() {
     let good = running();
     assert!(restored(&bytes(&good)).is_ok());
-    // A run without its road, or a configuration that has travelled, cannot be written at all:
-    // the halves have no field for either.
-    let mut hostile: Vec<(&str, Drive)> = Vec::new();
-    let mut with = |what, change: &dyn Fn(&mut Drive)| {
+    // A configuration that has travelled cannot be written at all: a state before the run holds
+    // no distance (and a run has its road from its start on).
+    let mut hostile: Vec<(&str, RoadProfile)> = Vec::new();
+    let mut with = |what, change: &dyn Fn(&mut RoadProfile)| {
         let mut m = good.clone();
         change(&mut m);
         hostile.push((what, m));
@@ -198,7 +205,7 @@ fn states_the_fmu_cannot_be_in_are_refused() {
 fn every_state_a_run_reaches_is_restorable() {
     let mut m = RoadProfile::new();
     m.set_real(vr::WHEELBASE, 100.0).unwrap();
-    let mut m = m.start().unwrap();
+    m.start().unwrap();
     for k in 0..300 {
         // Ramps between speeds from 0 to 90 m/s over steps from 1 ms to 100 s.
         let (speed, next, h) = ((k % 11) as f64 * 9.0, ((k + 5) % 11) as f64 * 9.0, [0.001, 0.37, 2.0, 100.0][k % 4]);
@@ -206,25 +213,25 @@ fn every_state_a_run_reaches_is_restorable() {
         m.set_input_derivative(vr::SPEED, (next - speed) / h).unwrap();
         m.do_step(h).unwrap();
         let mut copy = restored(&bytes(&m)).unwrap_or_else(|e| panic!("step {k}: {e}"));
-        assert_eq!(copy.wheels(), m.wheels());
+        assert_eq!(copy.wheels().unwrap(), m.wheels().unwrap());
     }
 }
 
 #[test]
 fn a_serialized_state_continues_identically() {
-    let mut a = RoadProfile::new().start().unwrap();
+    let mut a = started();
     for _ in 0..100 {
         a.do_step(0.01).unwrap();
     }
     let mut w = Writer::default();
-    a.serialize(&mut w);
+    a.serialize(&mut w, true);
     let mut r = Reader::new(&w.0);
-    let mut b = Drive::deserialize(&mut r).unwrap();
+    let mut b = RoadProfile::deserialize(&mut r, true).unwrap();
     r.finish().unwrap();
     for _ in 0..100 {
         a.do_step(0.01).unwrap();
         b.do_step(0.01).unwrap();
-        assert_eq!(a.wheels(), b.wheels());
+        assert_eq!(a.wheels().unwrap(), b.wheels().unwrap());
     }
 }
 
@@ -262,11 +269,11 @@ fn the_cam_s_ranges_are_the_road_crate_s() {
 fn the_cam_reads_no_road_past_its_end() {
     let mut m = near_the_end(MAX_DISTANCE - 10.0);
     m.params.enveloping = crate::variables::Enveloping::TandemCam as i32;
-    let profile = m.road.profile.clone();
-    m.road = m.params.road().unwrap();
-    m.road.profile = profile;
+    let mut road = m.params.road().unwrap();
+    road.profile = m.road().unwrap().profile.clone();
+    m.road = Some(road);
     m.do_step(10.0 / m.speed).unwrap();
     assert_eq!(m.position(), MAX_DISTANCE);
-    assert!(m.wheels().iter().all(|q| q.is_finite()));
+    assert!(m.wheels().unwrap().iter().all(|q| q.is_finite()));
     assert!(m.output_derivative(vr::Q1).unwrap().is_finite());
 }

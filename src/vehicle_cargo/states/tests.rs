@@ -2,25 +2,28 @@
 //! model's structure, derivatives are the rates a step takes, states round-trip.
 
 use super::*;
-use crate::fmi::{Causality, Model, Running, Values, Variable};
+use crate::fmi::{Causality, Model, Values, Variable};
 use crate::model::{Integrator, ModelType, Params, Suspension};
 use crate::vehicle_cargo::variables::VARIABLES;
-use crate::vehicle_cargo::{Configuration, ROAD_VELOCITIES};
+use crate::vehicle_cargo::{Drive, ROAD_VELOCITIES};
 
 /// A run with every damping and both suspensions' parameters generic, away from equilibrium.
-fn run(rear: Suspension) -> Run {
+fn run(rear: Suspension) -> VehicleCargo {
     run_in(Params { rear_suspension: rear, ..Params::default() })
 }
 
-fn run_in(params: Params) -> Run {
+fn run_in(params: Params) -> VehicleCargo {
     run_on(params, 1.0)
 }
 
 /// `run_in` with the road offsets and rates times `sign` (−1: the springs extend instead).
-fn run_on(params: Params, sign: f64) -> Run {
+fn run_on(params: Params, sign: f64) -> VehicleCargo {
     let params = Params { ctfl: 1e3, ctfr: 2e3, ctrl: 3e3, ctrr: 4e3, ..params };
-    let c = Configuration { params, ..Configuration::default() };
-    let mut run = Run::at_equilibrium(&c).unwrap();
+    let mut run = VehicleCargo {
+        drive: Drive::default(),
+        stage: Stage::Configuring { params: Box::new(params), equilibrium: None },
+    };
+    run.start().unwrap();
     for (k, &vr) in [vr::Q1, vr::Q2, vr::Q3, vr::Q4].iter().chain(&ROAD_VELOCITIES).enumerate() {
         run.set_real(vr, sign * 0.01 * (k as f64 + 1.0)).unwrap();
     }
@@ -32,7 +35,7 @@ fn run_on(params: Params, sign: f64) -> Run {
 /// 1 mm, which the run's road offsets pass), the chambers exchanging heat, and the orifice's
 /// flow (whose upwind temperature is the chamber it leaves) from the main chamber to the
 /// auxiliary one (`sign` 1: compressed) or back (−1).
-fn nonlinear_run(sign: f64) -> Run {
+fn nonlinear_run(sign: f64) -> VehicleCargo {
     let stops = 0.001;
     run_on(
         Params {
@@ -50,7 +53,7 @@ fn nonlinear_run(sign: f64) -> Run {
 
 /// The knowns an unknown's J row is not zero for, by name, for either suspension and either
 /// mode (ModelStructure holds for every configuration, so it is the union).
-fn structure(unknown: u32, runs: &mut [Run]) -> Vec<&'static str> {
+fn structure(unknown: u32, runs: &mut [VehicleCargo]) -> Vec<&'static str> {
     let knowns: Vec<u32> = VARIABLES
         .iter()
         .filter(|v| (v.causality == Causality::Input && !v.name.starts_with("valve")) || v.state)
@@ -161,7 +164,7 @@ fn directional_derivatives_along_states_are_exact() {
     }
 }
 
-/// The configuring half answers with its equilibrium: at rest, for level road inputs.
+/// Before the run the model answers with its equilibrium: at rest, for level road inputs.
 #[test]
 fn before_the_run_the_states_are_the_equilibrium_at_rest() {
     let mut m = VehicleCargo::new();

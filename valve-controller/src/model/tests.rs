@@ -34,7 +34,7 @@ fn every_item_means_a_strategy_and_back() {
 }
 
 /// Sets one side's sensors.
-fn set(m: &mut impl Values, side: usize, s: Sensors) {
+fn set(m: &mut ValveController, side: usize, s: Sensors) {
     for (&vr, value) in INPUTS[side].iter().zip([s.h, s.h_vel, s.body_z_vel]) {
         m.set_real(vr, value).unwrap();
     }
@@ -52,7 +52,8 @@ fn an_output_follows_a_new_input_at_once_on_its_own_side_only() {
     set(&mut m, 0, up);
     assert_eq!(m.get_real(vr::VALVE_RL).unwrap(), 1.0);
     // Running: between steps, with no step in between.
-    let mut c = m.start().unwrap();
+    m.start().unwrap();
+    let mut c = m;
     c.do_step(0.01).unwrap();
     set(&mut c, 1, down);
     assert_eq!((c.get_real(vr::VALVE_RL).unwrap(), c.get_real(vr::VALVE_RR).unwrap()), (1.0, 0.0));
@@ -67,10 +68,10 @@ fn an_output_follows_a_new_input_at_once_on_its_own_side_only() {
 
 /// A run of `strategy` on sines with different frequencies on each side; every output and
 /// local read at every point, and the serialized state after every step.
-fn run(strategy: Strategy, steps: &[f64]) -> (Control, Vec<Vec<f64>>) {
-    let mut m = ValveController::new();
-    m.set_integer(vr::STRATEGY, strategy_item(strategy) as i32).unwrap();
-    let mut c = m.start().unwrap();
+fn run(strategy: Strategy, steps: &[f64]) -> (ValveController, Vec<Vec<f64>>) {
+    let mut c = ValveController::new();
+    c.set_integer(vr::STRATEGY, strategy_item(strategy) as i32).unwrap();
+    c.start().unwrap();
     let mut t = 0.0;
     let mut rows = Vec::new();
     for &dt in steps {
@@ -82,7 +83,7 @@ fn run(strategy: Strategy, steps: &[f64]) -> (Control, Vec<Vec<f64>>) {
     (c, rows)
 }
 
-fn drive(c: &mut Control, t: f64) {
+fn drive(c: &mut ValveController, t: f64) {
     for (side, hz) in [(0, 1.1), (1, 2.9)] {
         let w = 2.0 * PI * hz;
         let s = Sensors {
@@ -94,22 +95,22 @@ fn drive(c: &mut Control, t: f64) {
     }
 }
 
-fn read(c: &mut Control) -> Vec<f64> {
+fn read(c: &mut ValveController) -> Vec<f64> {
     let values: Vec<f64> = [VALVES, FREQUENCIES].concat().iter().map(|&vr| c.get_real(vr).unwrap()).collect();
     assert!(values[..2].iter().all(|&v| v == 0.0 || v == 1.0), "{values:?}");
     assert!(values.iter().all(|v| v.is_finite()));
     values
 }
 
-fn bytes(c: &Control) -> Vec<u8> {
+fn bytes(c: &ValveController) -> Vec<u8> {
     let mut w = Writer::default();
-    c.serialize(&mut w);
+    c.serialize(&mut w, true);
     w.0
 }
 
-fn restored(bytes: &[u8]) -> ModelResult<Control> {
+fn restored(bytes: &[u8]) -> ModelResult<ValveController> {
     let mut r = Reader::new(bytes);
-    let c = Control::deserialize(&mut r)?;
+    let c = ValveController::deserialize(&mut r, true)?;
     r.finish()?;
     Ok(c)
 }
@@ -151,10 +152,10 @@ fn a_serialized_state_continues_identically() {
 #[test]
 fn every_state_a_run_reaches_is_restorable() {
     for strategy in STRATEGIES {
-        let mut m = ValveController::new();
-        m.set_integer(vr::STRATEGY, strategy_item(strategy) as i32).unwrap();
-        m.set_real(vr::FREQUENCY_WINDOW, 0.6).unwrap();
-        let mut c = m.start().unwrap();
+        let mut c = ValveController::new();
+        c.set_integer(vr::STRATEGY, strategy_item(strategy) as i32).unwrap();
+        c.set_real(vr::FREQUENCY_WINDOW, 0.6).unwrap();
+        c.start().unwrap();
         let mut t = 0.0;
         for k in 0..3000 {
             // Steps from a nanosecond to the window's length (and past it, where allowed).
@@ -203,9 +204,9 @@ fn an_inconsistent_configuration_restores_and_is_refused_when_it_starts() {
     m.set_integer(vr::STRATEGY, ValveStrategy::FrequencySelective as i32).unwrap();
     m.set_real(vr::FREQUENCY_WINDOW, 0.01).unwrap();
     let mut w = Writer::default();
-    m.serialize(&mut w);
+    m.serialize(&mut w, false);
     let mut r = Reader::new(&w.0);
-    let mut restored = ValveController::deserialize(&mut r).expect("a configuration the FMU can be in");
+    let mut restored = ValveController::deserialize(&mut r, false).expect("a configuration the FMU can be in");
     r.finish().unwrap();
     assert!(restored.start().err().unwrap().contains("parameter frequency_window = 0.01 s"));
     let (mut running, _) = run(Strategy::FrequencySelective, &[0.0025; 10]);
@@ -219,7 +220,8 @@ fn restored_run_refused(bytes: &[u8]) -> String {
 
 #[test]
 fn no_derivatives_of_inputs_or_outputs() {
-    let mut c = ValveController::new().start().unwrap();
+    let mut c = ValveController::new();
+    c.start().unwrap();
     assert!(c.set_input_derivative(vr::H_RL, 1.0).unwrap_err().contains("canInterpolateInputs = false"));
     assert!(c.output_derivative(vr::VALVE_RL).unwrap_err().contains("maxOutputDerivativeOrder = 0"));
     assert_eq!(c.directional_derivative(&[vr::VALVE_RL, vr::FREQ_RR], &[vr::H_RL], &[1.0]).unwrap(), [0.0, 0.0]);
@@ -240,7 +242,7 @@ fn states_the_fmu_cannot_be_in_are_refused() {
     let (good, _) = run(Strategy::FrequencySelective, &[0.0025; 1000]);
     assert!(restored(&bytes(&good)).is_ok());
     let mut hostile: Vec<(&str, Vec<u8>)> = Vec::new();
-    let mut with = |what, change: &dyn Fn(&mut Control)| {
+    let mut with = |what, change: &dyn Fn(&mut ValveController)| {
         let mut c = good.clone();
         change(&mut c);
         hostile.push((what, bytes(&c)));
