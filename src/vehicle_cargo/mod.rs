@@ -194,6 +194,7 @@ impl VehicleCargo {
             Stage::Running(motion) => {
                 let mut params = motion.sim.params().clone();
                 set(&mut params)?;
+                motion.invalidate();
                 motion.retune(params)
             }
         }
@@ -204,7 +205,7 @@ impl VehicleCargo {
     fn read_real(&mut self, vr: u32) -> ModelResult<f64> {
         let group = GROUPS.get(vr as usize).copied().unwrap_or(Group::Other);
         if group != Group::Other {
-            return Ok(motion(&mut self.stage, &self.drive)?.observed(group, vr, &self.drive));
+            return Ok(motion(&mut self.stage, &self.drive)?.value(group, vr, &self.drive));
         }
         let drive = &self.drive;
         if let Some(i) = input_index(vr) {
@@ -375,9 +376,9 @@ impl Model for VehicleCargo {
     }
 
     /// The parameters and the drive, then in the run its state.
-    fn serialize(&self, out: &mut Writer, _running: bool) {
+    fn serialize(&self, out: &mut Writer, running: bool) {
         configuration::write(self.params(), &self.drive, out);
-        if let Stage::Running(motion) = &self.stage {
+        if let (true, Stage::Running(motion)) = (running, &self.stage) {
             motion.write(out);
         }
     }

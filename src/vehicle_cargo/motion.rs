@@ -131,7 +131,7 @@ impl Motion {
     }
 
     /// Value `vr` of group `group` (not `Other`) at the current point.
-    pub(super) fn observed(&mut self, group: Group, vr: u32, drive: &Drive) -> f64 {
+    pub(super) fn value(&mut self, group: Group, vr: u32, drive: &Drive) -> f64 {
         self.compute(group, drive);
         self.observed[vr as usize]
     }

@@ -39,7 +39,7 @@ impl Blob {
 }
 
 /// Offsets of the payload's fields: fmi2's Snapshot (phase, error flag, time, stop time), then
-/// the model's half (parameters, inputs, input derivatives; the running half then its state).
+/// the model's bytes (parameters, inputs, input derivatives; in the run then its state).
 pub(crate) struct Layout {
     pub(crate) phase: usize,
     pub(crate) failed: usize,
@@ -48,7 +48,7 @@ pub(crate) struct Layout {
     pub(crate) inputs: usize,
     pub(crate) slopes: usize,
     pub(crate) valves: usize,
-    /// Where the configuration ends: the running half's state begins here.
+    /// Where the configuration ends: a running model's state begins here.
     pub(crate) configuration_end: usize,
     pub(crate) x: Option<usize>,
 }
@@ -152,9 +152,9 @@ fn a_hostile_state_with_non_finite_numbers_is_refused() {
 
 /// A blob whose phase is one fmi2GetFMUstate can never have saved (fatal, or stepFailed which
 /// this FMU never enters: K4; the layer's phase codes stop at terminated), an error flag that is
-/// neither 0 nor 1, or a phase that contradicts the model half that follows it (K6: the phase
-/// decides which half is read, so a running half after a configuring phase, or the converse,
-/// does not parse): refused.
+/// neither 0 nor 1, or a phase that contradicts the model's bytes that follow it (K6: the phase
+/// decides what of the model is read, so a running model's bytes after a configuring phase, or
+/// the converse, do not parse): refused.
 #[test]
 fn a_hostile_state_with_an_impossible_phase_is_refused() {
     let bytes = running_blob(1);
@@ -182,11 +182,11 @@ fn a_hostile_state_with_an_impossible_phase_is_refused() {
     for phase in [0u8, 1] {
         let mut hostile = blob.payload.clone();
         hostile[l.phase] = phase;
-        refused(&format!("a running half after phase {phase}"), hostile);
+        refused(&format!("a running model after phase {phase}"), hostile);
     }
     // And the converse: stepComplete with only a configuration.
     let mut hostile = blob.payload.clone();
     hostile.truncate(l.configuration_end);
-    refused("stepComplete with a configuring half", hostile);
+    refused("stepComplete with a configuration alone", hostile);
     assert!(problems.is_empty(), "{problems:#?}");
 }
