@@ -111,8 +111,8 @@ pub trait Values {
 /// holds the parameters, the inputs and what the run adds to them. The FMI layer keeps the
 /// phase (before the run or in it) and its state machine decides what may be called and set
 /// when; it tells the model of the phase only by calling [`Model::start`] (and by the
-/// `running` flag of a serialized state), so a model answers differently before and during
-/// the run only where the answer really differs.
+/// `running` flag of a serialized state; a reset replaces the model by [`Model::new`]'s), so a
+/// model answers differently before and during the run only where the answer really differs.
 pub trait Model: Values + Sized + Clone + 'static {
     /// Identifies the variable table; a host that asks for another one is refused.
     const GUID: &'static str;
@@ -125,7 +125,8 @@ pub trait Model: Values + Sized + Clone + 'static {
     /// A model with every variable at its start value, before its run.
     fn new() -> Self;
     /// The end of initialization: the run starts from the configuration (a model refusing it
-    /// stays as it was). Called once, before any [`Model::do_step`].
+    /// stays as it was). Called once per run, before any [`Model::do_step`] (which, like the
+    /// news and a host's states, comes in the run only).
     fn start(&mut self) -> ModelResult<()>;
     /// What the user should hear about a configuration the model runs with but probably did
     /// not mean; the layer logs each and ExitInitializationMode returns Warning.

@@ -14,7 +14,7 @@ mod states;
 pub mod variables;
 
 use crate::fmi::{Model, ModelResult, Outcome, Reader, Values, Variable, Writer};
-use crate::model::{adaptive, dof};
+use crate::model::adaptive;
 use crate::model::{Inputs, Integrator, Params, Suspension, Valves, OPEN};
 use enumerations::{enumeration, integrator, item, levelling, model_type, suspension};
 use motion::{Group, Motion, GROUPS};
@@ -27,57 +27,9 @@ const INPUTS: [u32; 4] = [vr::Q1, vr::Q2, vr::Q3, vr::Q4];
 pub(super) const ROAD_VELOCITIES: [u32; 4] = [vr::Q1_VEL, vr::Q2_VEL, vr::Q3_VEL, vr::Q4_VEL];
 const VALVES: [u32; 2] = [vr::VALVE_RL, vr::VALVE_RR];
 
-/// Outputs that are one coordinate's acceleration.
-const ACCELERATIONS: [(u32, usize); 10] = [
-    (vr::FLOOR_ACC_Z, dof::BODY_Z),
-    (vr::FLOOR_ACC_PITCH, dof::BODY_PITCH),
-    (vr::FLOOR_ACC_ROLL, dof::BODY_ROLL),
-    (vr::CARGO1_ACC_Z, dof::CARGO1_Z),
-    (vr::CARGO1_ACC_PITCH, dof::CARGO1_PITCH),
-    (vr::CARGO1_ACC_ROLL, dof::CARGO1_ROLL),
-    (vr::CARGO2_ACC_Z, dof::CARGO2_Z),
-    (vr::CARGO2_ACC_PITCH, dof::CARGO2_PITCH),
-    (vr::CARGO2_ACC_ROLL, dof::CARGO2_ROLL),
-    (vr::SEAT_ACC_Z, dof::SEAT),
-];
-
-// Every acceleration output is of a sprung degree of freedom, which are all that is computed.
-const _: () = {
-    let mut k = 0;
-    while k < ACCELERATIONS.len() {
-        assert!(ACCELERATIONS[k].1 >= dof::SEAT);
-        k += 1;
-    }
-};
-
-/// Displacement and velocity locals of each degree of freedom, in dof order.
-const DOF_LOCALS: [(u32, u32); dof::N] = [
-    (vr::WHEEL_FL_Z, vr::WHEEL_FL_Z_VEL),
-    (vr::WHEEL_FR_Z, vr::WHEEL_FR_Z_VEL),
-    (vr::WHEEL_RL_Z, vr::WHEEL_RL_Z_VEL),
-    (vr::WHEEL_RR_Z, vr::WHEEL_RR_Z_VEL),
-    (vr::SEAT_Z, vr::SEAT_Z_VEL),
-    (vr::BODY_Z, vr::BODY_Z_VEL),
-    (vr::BODY_PITCH, vr::BODY_PITCH_VEL),
-    (vr::BODY_ROLL, vr::BODY_ROLL_VEL),
-    (vr::CARGO1_Z, vr::CARGO1_Z_VEL),
-    (vr::CARGO1_PITCH, vr::CARGO1_PITCH_VEL),
-    (vr::CARGO1_ROLL, vr::CARGO1_ROLL_VEL),
-    (vr::CARGO2_Z, vr::CARGO2_Z_VEL),
-    (vr::CARGO2_PITCH, vr::CARGO2_PITCH_VEL),
-    (vr::CARGO2_ROLL, vr::CARGO2_ROLL_VEL),
-];
-
-/// The four-corner outputs (q1–q4 order) and calculated parameters.
-const COMPRESSIONS: [u32; 4] = [vr::H_FL, vr::H_FR, vr::H_RL, vr::H_RR];
-const COMPRESSION_RATES: [u32; 4] = [vr::H_FL_VEL, vr::H_FR_VEL, vr::H_RL_VEL, vr::H_RR_VEL];
-const BODY_CORNER_VELOCITIES: [u32; 4] = [vr::BODY_FL_Z_VEL, vr::BODY_FR_Z_VEL, vr::BODY_RL_Z_VEL, vr::BODY_RR_Z_VEL];
-const SPRING_FORCES: [u32; 4] = [vr::SPRING_FORCE_FL, vr::SPRING_FORCE_FR, vr::SPRING_FORCE_RL, vr::SPRING_FORCE_RR];
-const WHEEL_LOADS: [u32; 4] = [vr::WHEEL_LOAD_FL, vr::WHEEL_LOAD_FR, vr::WHEEL_LOAD_RL, vr::WHEEL_LOAD_RR];
+/// The calculated parameters of the static wheel loads, q1–q4 order.
 const STATIC_WHEEL_LOADS: [u32; 4] =
     [vr::STATIC_WHEEL_LOAD_FL, vr::STATIC_WHEEL_LOAD_FR, vr::STATIC_WHEEL_LOAD_RL, vr::STATIC_WHEEL_LOAD_RR];
-const PRESSURES: [(u32, u32); 2] = [(vr::P1_RL, vr::P2_RL), (vr::P1_RR, vr::P2_RR)];
-const MARGINS: [u32; 2] = [vr::CUSHION1_MARGIN, vr::CUSHION2_MARGIN];
 
 /// How far P10 may be from P10_static (as a fraction of it) before initialization warns.
 const P10_TOLERANCE: f64 = 0.05;
@@ -151,7 +103,7 @@ fn calculated(params: &Params, vr: u32) -> Option<f64> {
 
 /// The simulation of the current point: the run's, or before it the equilibrium (built now if
 /// a change dropped it). A free function, so that the drive can be borrowed beside it.
-fn motion<'a>(stage: &'a mut Stage, drive: &Drive) -> ModelResult<&'a mut Motion> {
+fn motion_of<'a>(stage: &'a mut Stage, drive: &Drive) -> ModelResult<&'a mut Motion> {
     match stage {
         Stage::Running(motion) => Ok(motion),
         Stage::Configuring { params, equilibrium } => {
@@ -205,7 +157,7 @@ impl VehicleCargo {
     fn read_real(&mut self, vr: u32) -> ModelResult<f64> {
         let group = GROUPS.get(vr as usize).copied().unwrap_or(Group::Other);
         if group != Group::Other {
-            return Ok(motion(&mut self.stage, &self.drive)?.value(group, vr, &self.drive));
+            return Ok(motion_of(&mut self.stage, &self.drive)?.value(group, vr, &self.drive));
         }
         let drive = &self.drive;
         if let Some(i) = input_index(vr) {
@@ -222,7 +174,7 @@ impl VehicleCargo {
         }
         match STATIC_WHEEL_LOADS.iter().position(|&v| v == vr) {
             Some(i) => {
-                let sim = &motion(&mut self.stage, &self.drive)?.sim;
+                let sim = &motion_of(&mut self.stage, &self.drive)?.sim;
                 Ok(sim.static_wheel_loads().ok_or("the static stiffness has no static equilibrium")?[i])
             }
             None => Err(format!("value reference {vr} is not a Real")),
@@ -291,7 +243,7 @@ impl Values for VehicleCargo {
     }
 
     fn output_derivative(&mut self, vr: u32) -> ModelResult<f64> {
-        motion(&mut self.stage, &self.drive)?.output_rate(&self.drive, vr)
+        motion_of(&mut self.stage, &self.drive)?.output_rate(&self.drive, vr)
     }
 
     /// Before the run the equilibrium follows the inputs; in the run, about the current point
@@ -320,7 +272,7 @@ impl Model for VehicleCargo {
 
     /// The run starts at the equilibrium (the one already read, if any).
     fn start(&mut self) -> ModelResult<()> {
-        motion(&mut self.stage, &self.drive)?;
+        motion_of(&mut self.stage, &self.drive)?;
         if let Stage::Configuring { equilibrium, .. } = &mut self.stage {
             let motion = equilibrium.take().expect("built above");
             self.stage = Stage::Running(motion);

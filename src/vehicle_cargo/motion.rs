@@ -4,11 +4,9 @@
 //! [`Drive`], handed in.
 
 use super::parameters::describe;
-use super::states::{Slot, SLOTS};
+use super::states::{Slot, DOF_LOCALS, PRESSURES, SLOTS};
 use super::variables::{vr, STATES, VARIABLES};
-use super::Drive;
-use super::{ACCELERATIONS, BODY_CORNER_VELOCITIES, COMPRESSIONS, COMPRESSION_RATES, DOF_LOCALS, INPUTS, MARGINS};
-use super::{PRESSURES, SPRING_FORCES, WHEEL_LOADS};
+use super::{Drive, INPUTS};
 use crate::fmi::{Causality, ModelError, ModelResult, Outcome, Reader, Writer};
 use crate::model::nonlinear::EVENTS;
 use crate::model::range::Monitor;
@@ -16,6 +14,37 @@ use crate::model::state_space::is_zero;
 use crate::model::{dof, sensors, Inputs, Params, Refusal, Simulation, StartError};
 
 mod state_knowns;
+
+/// Outputs that are one coordinate's acceleration.
+pub(super) const ACCELERATIONS: [(u32, usize); 10] = [
+    (vr::FLOOR_ACC_Z, dof::BODY_Z),
+    (vr::FLOOR_ACC_PITCH, dof::BODY_PITCH),
+    (vr::FLOOR_ACC_ROLL, dof::BODY_ROLL),
+    (vr::CARGO1_ACC_Z, dof::CARGO1_Z),
+    (vr::CARGO1_ACC_PITCH, dof::CARGO1_PITCH),
+    (vr::CARGO1_ACC_ROLL, dof::CARGO1_ROLL),
+    (vr::CARGO2_ACC_Z, dof::CARGO2_Z),
+    (vr::CARGO2_ACC_PITCH, dof::CARGO2_PITCH),
+    (vr::CARGO2_ACC_ROLL, dof::CARGO2_ROLL),
+    (vr::SEAT_ACC_Z, dof::SEAT),
+];
+
+// Every acceleration output is of a sprung degree of freedom, which are all that is computed.
+const _: () = {
+    let mut k = 0;
+    while k < ACCELERATIONS.len() {
+        assert!(ACCELERATIONS[k].1 >= dof::SEAT);
+        k += 1;
+    }
+};
+
+/// The four-corner outputs (q1–q4 order), and the cushions' margins.
+const COMPRESSIONS: [u32; 4] = [vr::H_FL, vr::H_FR, vr::H_RL, vr::H_RR];
+const COMPRESSION_RATES: [u32; 4] = [vr::H_FL_VEL, vr::H_FR_VEL, vr::H_RL_VEL, vr::H_RR_VEL];
+const BODY_CORNER_VELOCITIES: [u32; 4] = [vr::BODY_FL_Z_VEL, vr::BODY_FR_Z_VEL, vr::BODY_RL_Z_VEL, vr::BODY_RR_Z_VEL];
+const SPRING_FORCES: [u32; 4] = [vr::SPRING_FORCE_FL, vr::SPRING_FORCE_FR, vr::SPRING_FORCE_RL, vr::SPRING_FORCE_RR];
+const WHEEL_LOADS: [u32; 4] = [vr::WHEEL_LOAD_FL, vr::WHEEL_LOAD_FR, vr::WHEEL_LOAD_RL, vr::WHEEL_LOAD_RR];
+const MARGINS: [u32; 2] = [vr::CUSHION1_MARGIN, vr::CUSHION2_MARGIN];
 
 /// The nonlinear mode's chamber temperatures (T1, T2 per rear side: also continuous states)
 /// and the end stops' forces (q1–q4 order).

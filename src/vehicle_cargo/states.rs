@@ -9,7 +9,7 @@
 
 use super::motion::TEMPERATURES;
 use super::variables::{vr, EVENT_INDICATORS, STATES, VARIABLES};
-use super::{motion, Stage, VehicleCargo, DOF_LOCALS, PRESSURES};
+use super::{motion_of, Stage, VehicleCargo};
 use crate::fmi::{ContinuousState, ContinuousStates, ModelError, ModelResult, Outcome};
 use crate::model::nonlinear::{temperature_state, EVENTS};
 use crate::model::state_space::{pressure_state, PRESSURE_UNIT};
@@ -17,6 +17,27 @@ use crate::model::{dof, Inputs, Refusal, Simulation};
 use nalgebra::DVector;
 
 pub(super) const STATE_COUNT: usize = STATES.len();
+
+/// Displacement and velocity locals of each degree of freedom, in dof order.
+pub(super) const DOF_LOCALS: [(u32, u32); dof::N] = [
+    (vr::WHEEL_FL_Z, vr::WHEEL_FL_Z_VEL),
+    (vr::WHEEL_FR_Z, vr::WHEEL_FR_Z_VEL),
+    (vr::WHEEL_RL_Z, vr::WHEEL_RL_Z_VEL),
+    (vr::WHEEL_RR_Z, vr::WHEEL_RR_Z_VEL),
+    (vr::SEAT_Z, vr::SEAT_Z_VEL),
+    (vr::BODY_Z, vr::BODY_Z_VEL),
+    (vr::BODY_PITCH, vr::BODY_PITCH_VEL),
+    (vr::BODY_ROLL, vr::BODY_ROLL_VEL),
+    (vr::CARGO1_Z, vr::CARGO1_Z_VEL),
+    (vr::CARGO1_PITCH, vr::CARGO1_PITCH_VEL),
+    (vr::CARGO1_ROLL, vr::CARGO1_ROLL_VEL),
+    (vr::CARGO2_Z, vr::CARGO2_Z_VEL),
+    (vr::CARGO2_PITCH, vr::CARGO2_PITCH_VEL),
+    (vr::CARGO2_ROLL, vr::CARGO2_ROLL_VEL),
+];
+
+/// The chambers' pressures (main, auxiliary) of each rear side.
+pub(super) const PRESSURES: [(u32, u32); 2] = [(vr::P1_RL, vr::P2_RL), (vr::P1_RR, vr::P2_RR)];
 
 /// The Wk weighting's states, in the simulation's order.
 const WEIGHTING: [u32; 8] = [
@@ -183,7 +204,7 @@ impl ContinuousStates for VehicleCargo {
     const EVENT_INDICATORS: usize = EVENT_INDICATORS;
 
     fn continuous_states(&mut self, out: &mut [f64]) -> ModelResult<()> {
-        let sim = &motion(&mut self.stage, &self.drive)?.sim;
+        let sim = &motion_of(&mut self.stage, &self.drive)?.sim;
         for (out, slot) in out.iter_mut().zip(SLOTS) {
             *out = slot.value(sim, sim.state());
         }
@@ -221,7 +242,7 @@ impl ContinuousStates for VehicleCargo {
     }
 
     fn derivatives(&mut self, out: &mut [f64]) -> ModelResult<()> {
-        let motion = motion(&mut self.stage, &self.drive)?;
+        let motion = motion_of(&mut self.stage, &self.drive)?;
         let xdot = motion.state_rate(&self.drive)?;
         for (out, slot) in out.iter_mut().zip(SLOTS) {
             *out = slot.rate(&motion.sim, &xdot);
@@ -233,7 +254,7 @@ impl ContinuousStates for VehicleCargo {
     /// corners): each one's total load or compression over its static one, zero where it opens.
     fn event_indicators(&mut self, out: &mut [f64]) -> ModelResult<()> {
         let mut z = [0.0; EVENTS];
-        motion(&mut self.stage, &self.drive)?.events(&self.drive, &mut z);
+        motion_of(&mut self.stage, &self.drive)?.events(&self.drive, &mut z);
         out.copy_from_slice(&z);
         Ok(())
     }

@@ -1,6 +1,7 @@
 //! The glue against the physics: start values, every variable readable, parameter slots,
 //! serialization, derivatives.
 
+use super::motion::ACCELERATIONS;
 use super::*;
 use crate::fmi::{Causality, ValueType};
 
