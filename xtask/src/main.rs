@@ -4,7 +4,7 @@
 use std::process::ExitCode;
 
 use xtask::tasks::{
-    bench, bump, engine, fmu, liftoff, paper, picture, semi_active, simulate, ssp, sweep, test, validity, win64,
+    bench, bump, cross, engine, fmu, liftoff, paper, picture, semi_active, simulate, ssp, sweep, test, validity,
 };
 
 const USAGE: &str = "\
@@ -12,13 +12,16 @@ usage: cargo xtask <task>
 
 tasks:
   fmu        build the release libraries and pack target/fmu/VehicleCargo.fmu,
-             target/fmu/RoadProfile.fmu and target/fmu/ValveController.fmu, with their win64
-             DLLs when the cross toolchain is installed (`--require win64`: fail when it is
-             not), and the SSPs target/ssp/road_truck.ssp and target/ssp/semi_active.ssp
+             target/fmu/RoadProfile.fmu and target/fmu/ValveController.fmu, with their win64,
+             aarch64-linux and macOS binaries when the cross toolchains are installed
+             (`--require win64|aarch64-linux|darwin|all`: fail when one is not), and the SSPs
+             target/ssp/road_truck.ssp and target/ssp/semi_active.ssp
   simulate   drive the packed FMU over an ISO 8608 road (see `cargo xtask simulate --help`)
-  test       cargo tests, FMU packing, the win64 DLL under wine, then the Python harness in
-             fmu-tests/ (`--require win64`: fail instead of skipping the win64 test)
-  setup-win64  install the win64 cross toolchain and wine with apt-get (as root)
+  test       cargo tests, FMU packing, the win64 DLL under wine, the aarch64 library under
+             qemu-user, the macOS dylibs checked statically, then the Python harness in
+             fmu-tests/ (`--require NAME`, as for fmu: fail instead of skipping)
+  setup-cross  install the cross toolchains, wine and qemu-user with apt-get (as root) and zig
+             from PyPI
   bench      time a step of the packed FMU against its bare arithmetic (`cargo xtask bench --help`)
   picture    draw the model's side and rear views: docs/figures/model_side.svg, model_rear.svg
   validity   the modes and the communication-step errors of docs/validity.md (rewrites its tables)
@@ -36,7 +39,7 @@ fn main() -> ExitCode {
         Some("fmu") => fmu::run(&args[1..]),
         Some("simulate") => simulate::run(&args[1..]),
         Some("test") => test::run(&args[1..]),
-        Some("setup-win64") => win64::setup(),
+        Some("setup-cross") => cross::setup(),
         Some("bench") => bench::run(&args[1..]),
         Some("paper") => paper::run(&args[1..]),
         Some("picture") => picture::run(&args[1..]),

@@ -31,11 +31,18 @@ impl Standard {
     }
 }
 
-/// A platform an FMU carries a binary for (FMI 2.0, section 2.3; FMI 3.0, section 2.5.1.1).
+/// A platform an FMU carries a binary for (FMI 2.0.4, section 2.3; FMI 3.0, section 2.5.1.4).
+/// FMI 2.0.4 names x86 platforms only and tells the others to use FMI 3.0's platform tuples;
+/// docs/importers.md says which folder each standard uses and what importers look for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Platform {
     Linux64,
     Win64,
+    LinuxAarch64,
+    /// macOS on Intel.
+    DarwinX86_64,
+    /// macOS on Apple silicon.
+    DarwinAarch64,
 }
 
 impl Platform {
@@ -49,16 +56,21 @@ impl Platform {
         match (self, standard) {
             (Platform::Linux64, Standard::Fmi2) => "linux64",
             (Platform::Win64, Standard::Fmi2) => "win64",
+            (Platform::DarwinX86_64, Standard::Fmi2) => "darwin64",
             (Platform::Linux64, Standard::Fmi3) => "x86_64-linux",
             (Platform::Win64, Standard::Fmi3) => "x86_64-windows",
+            (Platform::DarwinX86_64, Standard::Fmi3) => "x86_64-darwin",
+            (Platform::LinuxAarch64, _) => "aarch64-linux",
+            (Platform::DarwinAarch64, _) => "aarch64-darwin",
         }
     }
 
-    /// The binary's file name: `<modelIdentifier>.so` or `.dll`.
+    /// The binary's file name: `<modelIdentifier>.so`, `.dll` or `.dylib`.
     pub fn file_name(self, model_identifier: &str) -> String {
         let extension = match self {
-            Platform::Linux64 => "so",
+            Platform::Linux64 | Platform::LinuxAarch64 => "so",
             Platform::Win64 => "dll",
+            Platform::DarwinX86_64 | Platform::DarwinAarch64 => "dylib",
         };
         format!("{model_identifier}.{extension}")
     }
@@ -90,5 +102,13 @@ mod tests {
             Platform::Win64.binary_entry_in(Standard::Fmi3, "VehicleCargo"),
             "binaries/x86_64-windows/VehicleCargo.dll"
         );
+        let both =
+            |platform: Platform| [Standard::Fmi2, Standard::Fmi3].map(|s| platform.binary_entry_in(s, "RoadProfile"));
+        assert_eq!(both(Platform::LinuxAarch64), ["binaries/aarch64-linux/RoadProfile.so"; 2]);
+        assert_eq!(
+            both(Platform::DarwinX86_64),
+            ["binaries/darwin64/RoadProfile.dylib", "binaries/x86_64-darwin/RoadProfile.dylib"]
+        );
+        assert_eq!(both(Platform::DarwinAarch64), ["binaries/aarch64-darwin/RoadProfile.dylib"; 2]);
     }
 }

@@ -128,7 +128,7 @@ mod tests {
             Standard::Fmi2,
             &vehicle_cargo_texts(),
             b"elf",
-            Some(b"MZ"),
+            &[(Platform::Win64, b"MZ")],
         );
         fs::write(&fmu, archive.unwrap().into_inner()).unwrap();
         let out = dir.join("out");

@@ -17,35 +17,34 @@ const DOCUMENTATION_ENTRY: &str = "documentation/index.html";
 
 /// Writes the archive of `fmu` for `standard` at `path` (atomically: temp file, then rename)
 /// and prints where it is. Refuses a binary that does not carry the GUID of the XML (it was
-/// built from other sources than the ones rendered). `dll` is the win64 binary, when it was built.
+/// built from other sources than the ones rendered). `binary` is the linux64 library, `cross`
+/// the cross-built ones that were built (`write_archive`).
 pub fn pack(
     fmu: &FmuCrate,
     standard: Standard,
     texts: &Texts,
     binary: &[u8],
-    dll: Option<&[u8]>,
+    cross: &[(Platform, &[u8])],
     path: &Path,
 ) -> Result<PathBuf> {
-    for (platform, bytes) in [(Platform::Linux64, Some(binary)), (Platform::Win64, dll)] {
-        if let Some(bytes) = bytes {
-            if !contains(bytes, texts.guid.as_bytes()) {
-                return Err(format!(
-                    "the {} binary of {} does not carry the GUID {} of its rendered modelDescription",
-                    platform.name(),
-                    fmu.model_identifier,
-                    texts.guid
-                )
-                .into());
-            }
+    for (platform, bytes) in [(Platform::Linux64, binary)].iter().chain(cross) {
+        if !contains(bytes, texts.guid.as_bytes()) {
+            return Err(format!(
+                "the {} binary of {} does not carry the GUID {} of its rendered modelDescription",
+                platform.folder(standard),
+                fmu.model_identifier,
+                texts.guid
+            )
+            .into());
         }
     }
     fs::create_dir_all(path.parent().expect("the FMU path has a directory"))?;
     // Named per process: two tasks packing at once must not rename each other's file away.
     let partial = path.with_extension(format!("fmu.{}.partial", std::process::id()));
-    write_archive(File::create(&partial)?, fmu, standard, texts, binary, dll)?.sync_all()?;
+    write_archive(File::create(&partial)?, fmu, standard, texts, binary, cross)?.sync_all()?;
     fs::rename(&partial, path)?;
-    let platforms = [Some(Platform::Linux64), dll.map(|_| Platform::Win64)].map(|p| p.map(|p| p.folder(standard)));
-    let platforms = platforms.into_iter().flatten().collect::<Vec<_>>().join(", ");
+    let platforms = [Platform::Linux64].into_iter().chain(cross.iter().map(|(platform, _)| *platform));
+    let platforms = platforms.map(|platform| platform.folder(standard)).collect::<Vec<_>>().join(", ");
     println!("{} ({} bytes; binaries: {platforms})", path.display(), fs::metadata(path)?.len());
     Ok(path.to_owned())
 }
@@ -63,26 +62,29 @@ pub(super) fn entry_options() -> SimpleFileOptions {
 }
 
 /// The archive's entries in a fixed order with a fixed time stamp, system and permissions, so
-/// that nothing but the contents decides its bytes. `win64` is the DLL, when it was built.
+/// that nothing but the contents decides its bytes. `binary` is the linux64 library; each of
+/// `cross` goes under its platform's folder after it, in the order given.
 pub fn write_archive<W: Write + Seek>(
     sink: W,
     fmu: &FmuCrate,
     standard: Standard,
     texts: &Texts,
     binary: &[u8],
-    win64: Option<&[u8]>,
+    cross: &[(Platform, &[u8])],
 ) -> Result<W> {
     let options = entry_options();
     let mut archive = ZipWriter::new(sink);
-    let entries = [
-        Some((MODEL_DESCRIPTION_ENTRY.to_owned(), texts.model_description.as_bytes(), 0o644)),
-        Some((Platform::Linux64.binary_entry_in(standard, fmu.model_identifier), binary, 0o755)),
-        win64.map(|dll| (Platform::Win64.binary_entry_in(standard, fmu.model_identifier), dll, 0o755)),
-        Some((DOCUMENTATION_ENTRY.to_owned(), texts.documentation.as_bytes(), 0o644)),
-    ];
+    let binaries = [(Platform::Linux64, binary)].into_iter().chain(cross.iter().copied());
+    let binaries =
+        binaries.map(|(platform, bytes)| (platform.binary_entry_in(standard, fmu.model_identifier), bytes, 0o755));
     let files =
         texts.documentation_files.iter().map(|(name, bytes)| (format!("documentation/{name}"), &bytes[..], 0o644));
-    for (name, contents, mode) in entries.into_iter().flatten().chain(files) {
+    let entries = [(MODEL_DESCRIPTION_ENTRY.to_owned(), texts.model_description.as_bytes(), 0o644)]
+        .into_iter()
+        .chain(binaries)
+        .chain([(DOCUMENTATION_ENTRY.to_owned(), texts.documentation.as_bytes(), 0o644)])
+        .chain(files);
+    for (name, contents, mode) in entries {
         archive.start_file(name, options.unix_permissions(mode))?;
         archive.write_all(contents)?;
     }
@@ -101,15 +103,8 @@ mod tests {
     use super::*;
 
     fn archive_bytes(binary: &[u8]) -> Result<Vec<u8>> {
-        Ok(write_archive(
-            Cursor::new(Vec::new()),
-            &VEHICLE_CARGO,
-            Standard::Fmi2,
-            &vehicle_cargo_texts(),
-            binary,
-            None,
-        )?
-        .into_inner())
+        Ok(write_archive(Cursor::new(Vec::new()), &VEHICLE_CARGO, Standard::Fmi2, &vehicle_cargo_texts(), binary, &[])?
+            .into_inner())
     }
 
     fn entry_names(bytes: Vec<u8>) -> Vec<String> {
@@ -126,7 +121,7 @@ mod tests {
         let texts = vehicle_cargo_texts();
         let path = VEHICLE_CARGO.fmu_path();
         let error =
-            pack(&VEHICLE_CARGO, Standard::Fmi2, &texts, b"no guid in here", None, &path).unwrap_err().to_string();
+            pack(&VEHICLE_CARGO, Standard::Fmi2, &texts, b"no guid in here", &[], &path).unwrap_err().to_string();
         assert!(error.contains("does not carry the GUID"), "{error}");
         assert!(contains(b"xx{abc}yy", b"{abc}") && !contains(b"xx", b""));
     }
@@ -172,9 +167,16 @@ mod tests {
     fn the_win64_dll_goes_after_the_linux_binary_and_the_bytes_stay_fixed() {
         let texts = vehicle_cargo_texts();
         let with_dll = || {
-            write_archive(Cursor::new(Vec::new()), &VEHICLE_CARGO, Standard::Fmi2, &texts, b"elf", Some(b"MZ dll"))
-                .unwrap()
-                .into_inner()
+            write_archive(
+                Cursor::new(Vec::new()),
+                &VEHICLE_CARGO,
+                Standard::Fmi2,
+                &texts,
+                b"elf",
+                &[(Platform::Win64, b"MZ dll")],
+            )
+            .unwrap()
+            .into_inner()
         };
         let dll_entry = Platform::Win64.binary_entry(VEHICLE_CARGO.model_identifier);
         assert_eq!(with_dll(), with_dll());
@@ -195,13 +197,22 @@ mod tests {
     fn the_fmi3_archive_holds_the_fmi3_description_and_platform_tuples() {
         let texts = VEHICLE_CARGO.texts_in(Standard::Fmi3).unwrap();
         assert!(texts.model_description.contains(r#"fmiVersion="3.0""#));
-        let bytes = write_archive(Cursor::new(Vec::new()), &VEHICLE_CARGO, Standard::Fmi3, &texts, b"elf", Some(b"MZ"));
+        let cross: [(Platform, &[u8]); 4] = [
+            (Platform::Win64, b"MZ"),
+            (Platform::LinuxAarch64, b"elf"),
+            (Platform::DarwinX86_64, b"macho"),
+            (Platform::DarwinAarch64, b"macho"),
+        ];
+        let bytes = write_archive(Cursor::new(Vec::new()), &VEHICLE_CARGO, Standard::Fmi3, &texts, b"elf", &cross);
         assert_eq!(
             entry_names(bytes.unwrap().into_inner()),
             [
                 MODEL_DESCRIPTION_ENTRY,
                 "binaries/x86_64-linux/VehicleCargo.so",
                 "binaries/x86_64-windows/VehicleCargo.dll",
+                "binaries/aarch64-linux/VehicleCargo.so",
+                "binaries/x86_64-darwin/VehicleCargo.dylib",
+                "binaries/aarch64-darwin/VehicleCargo.dylib",
                 DOCUMENTATION_ENTRY,
                 "documentation/model_side.svg",
                 "documentation/model_rear.svg",
@@ -212,14 +223,23 @@ mod tests {
     #[test]
     fn road_profile_archives_name_their_binaries_after_it() {
         let texts = ROAD_PROFILE.texts().unwrap();
+        let cross: [(Platform, &[u8]); 4] = [
+            (Platform::Win64, b"MZ"),
+            (Platform::LinuxAarch64, b"elf"),
+            (Platform::DarwinX86_64, b"macho"),
+            (Platform::DarwinAarch64, b"macho"),
+        ];
         let bytes =
-            write_archive(Cursor::new(Vec::new()), &ROAD_PROFILE, Standard::Fmi2, &texts, b"elf", Some(b"MZ")).unwrap();
+            write_archive(Cursor::new(Vec::new()), &ROAD_PROFILE, Standard::Fmi2, &texts, b"elf", &cross).unwrap();
         assert_eq!(
             entry_names(bytes.into_inner()),
             [
                 MODEL_DESCRIPTION_ENTRY,
                 "binaries/linux64/RoadProfile.so",
                 "binaries/win64/RoadProfile.dll",
+                "binaries/aarch64-linux/RoadProfile.so",
+                "binaries/darwin64/RoadProfile.dylib",
+                "binaries/aarch64-darwin/RoadProfile.dylib",
                 DOCUMENTATION_ENTRY
             ]
         );

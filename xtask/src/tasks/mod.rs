@@ -1,9 +1,10 @@
 //! One module per `cargo xtask` task (`main.rs` maps the command line onto their `run`). A task
-//! may use another (most start with `fmu::build`; `fmu` and `test` use `win64`), never the
+//! may use another (most start with `fmu::build`; `fmu` and `test` use `cross`), never the
 //! other way round, and nothing outside this folder uses a task.
 
 pub mod bench;
 pub mod bump;
+pub mod cross;
 pub mod engine;
 pub mod fmu;
 pub mod liftoff;
@@ -15,4 +16,3 @@ pub mod ssp;
 pub mod sweep;
 pub mod test;
 pub mod validity;
-pub mod win64;

@@ -101,7 +101,7 @@ pub fn run(args: &[String]) -> Result<()> {
         Needs::Linux64(fmu) => {
             tasks::fmu::build_libraries(&[fmu])?;
             let packed = paths::target_dir().join("sweeps").join("fmu").join(format!("{}.fmu", fmu.model_identifier));
-            Some(tasks::fmu::pack_built(&fmu, Standard::Fmi2, None, &packed)?)
+            Some(tasks::fmu::pack_built(&fmu, Standard::Fmi2, &[], &packed)?)
         }
         Needs::Everything => {
             tasks::fmu::build()?;

@@ -1,24 +1,31 @@
 //! `cargo xtask test`: every check the project has, in order, stopping at the first failure:
-//! the cargo tests, packing the FMU, its win64 DLL under wine against its linux64 binary (when
-//! the cross toolchain and wine are installed), then the Python harness in fmu-tests/ against
+//! the cargo tests, packing the FMU, its win64 DLL under wine and its aarch64 library under
+//! qemu-user against its linux64 binary, the macOS dylibs checked statically (each when its
+//! toolchain is installed), then the Python harness in fmu-tests/ against
 //! that FMU, and last a 20-second run of each fuzz target (when cargo-fuzz is installed).
 
 use std::fs;
 use std::path::Path;
 use std::process::Command;
 
-use crate::tasks::{self, win64};
+use crate::tasks::cross::{self, Group};
+use crate::tasks::{self};
 use crate::{command, paths, python, Result};
 
 /// pytest's exit code when it collected no test.
 const PYTEST_NO_TESTS: i32 = 5;
 
-/// `cargo xtask test [--require win64]`.
+/// `cargo xtask test [--require NAME]...`.
 pub fn run(args: &[String]) -> Result<()> {
-    let requirement = win64::Requirement::from_args(args)?;
+    let requirements = cross::Requirements::from_args(args)?;
     stage("cargo test --workspace", || command::run(command::cargo().args(["test", "--workspace"])))?;
-    let fmu = stage("pack the FMU", || tasks::fmu::build_with(requirement))?;
-    stage("win64 DLL under wine", || win64::wine_test(&fmu, requirement))?;
+    let fmu = stage("pack the FMU", || tasks::fmu::build_with(&requirements))?;
+    for (group, name) in
+        [(Group::Win64, "win64 DLL under wine"), (Group::Aarch64Linux, "aarch64-linux under qemu-user")]
+    {
+        stage(name, || cross::emulated_test(group, &fmu, requirements.of(group)))?;
+    }
+    stage("macOS dylibs checked statically", || cross::darwin_static_test(&fmu, requirements.of(Group::Darwin)))?;
     let interpreter = stage("Python environment", python::environment)?;
     stage("mypy studies", || mypy(&interpreter))?;
     let engine = stage("the run engine (release xtask)", tasks::engine::build)?;

@@ -185,7 +185,7 @@ pub fn run(args: &[String]) -> Result<()> {
     let out = paths::target_dir().join("semi_active");
     let pack_and_load = |fmu: &FmuCrate| -> Result<Fmu> {
         let path = out.join(format!("{}.fmu", fmu.model_identifier));
-        tasks::fmu::pack_built(fmu, Standard::Fmi2, None, &path)?;
+        tasks::fmu::pack_built(fmu, Standard::Fmi2, &[], &path)?;
         Fmu::load_packed_at(&path, fmu.model_identifier, &out)
     };
     let (truck, controller) = (pack_and_load(&VEHICLE_CARGO)?, pack_and_load(&VALVE_CONTROLLER)?);

@@ -49,7 +49,7 @@ pub fn run(args: &[String]) -> Result<()> {
             // `cargo xtask fmu`.
             eprintln!("xtask simulate: building {} (release, linux64)", VEHICLE_CARGO.package);
             tasks::fmu::build_libraries(&[VEHICLE_CARGO])?;
-            tasks::fmu::pack_built(&VEHICLE_CARGO, Standard::Fmi2, None, &options.out.join("VehicleCargo.fmu"))?
+            tasks::fmu::pack_built(&VEHICLE_CARGO, Standard::Fmi2, &[], &options.out.join("VehicleCargo.fmu"))?
         }
     };
     clock.build = began.elapsed().as_secs_f64();

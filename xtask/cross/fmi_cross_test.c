@@ -1,17 +1,21 @@
 /*
- * fmi_wine_test: drives one Co-Simulation binary (VehicleCargo's, ValveController's), through
- * FMI 2.0 or FMI 3.0, through the standard call sequence and prints its outputs, so that the
- * win64 DLL (this file built with x86_64-w64-mingw32-gcc, run under wine, LoadLibrary) and the
- * linux64 .so (the same file built with gcc, dlopen) can be compared number for number by
- * `cargo xtask test` (xtask/src/tasks/win64/wine.rs).
+ * fmi_cross_test: drives one Co-Simulation binary (VehicleCargo's, RoadProfile's,
+ * ValveController's), through FMI 2.0 or FMI 3.0, through the standard call sequence and prints
+ * its outputs, so that a cross-built binary and the linux64 .so (this file built with gcc,
+ * dlopen) can be compared number for number by `cargo xtask test`
+ * (xtask/src/tasks/cross/emulated.rs): the win64 DLL (this file built with
+ * x86_64-w64-mingw32-gcc, run under wine, LoadLibrary) and the aarch64 .so (built with
+ * aarch64-linux-gnu-gcc, run under qemu-aarch64, dlopen).
  *
- * usage: fmi_wine_test STANDARD BINARY GUID INPUT_VRS OUTPUT_VRS
+ * usage: fmi_cross_test STANDARD BINARY GUID INPUT_VRS OUTPUT_VRS [OFFSET]
  *   STANDARD    2 or 3: which standard's functions drive the binary
  *   BINARY      the FMU's binary, extracted from the packed FMU
  *   GUID        the guid (FMI 2.0) or instantiationToken (FMI 3.0) of its modelDescription.xml
  *   INPUT_VRS   the value references of the Real inputs to drive (q1..q4 for VehicleCargo),
  *               comma separated, at most 16
  *   OUTPUT_VRS  the value references of the outputs to print, comma separated
+ *   OFFSET      what every input's sine swings around (0 when left out; RoadProfile's speed
+ *               must stay positive)
  *
  * stdout: "check NAME" for every check passed, one "y K T V1 V2 ..." line per communication
  * step (every number %.17g), then "done". Log messages go to stderr. Exit code 0 when every
@@ -244,8 +248,8 @@ typedef void (*fmi3LogMessageCallback)(fmi3InstanceEnvironment, fmi3Status, fmi3
 typedef void (*fmi3IntermediateUpdateCallback)(fmi3InstanceEnvironment, double, bool, bool, bool,
                                                bool, bool *, double *);
 
-/* What this program calls, and the rest of the Co-Simulation functions the win64 export list
- * has (the 75 of the DLL are checked by objdump, xtask/src/tasks/win64/cross.rs). */
+/* What this program calls, and the rest of the Co-Simulation functions the export list has
+ * (every cross-built binary's full list is checked statically, xtask/src/tasks/cross/). */
 static const char *const FMI3_FUNCTIONS[] = {
     "fmi3GetVersion", "fmi3InstantiateCoSimulation", "fmi3FreeInstance",
     "fmi3EnterInitializationMode", "fmi3ExitInitializationMode", "fmi3Terminate", "fmi3Reset",
@@ -387,14 +391,16 @@ static double det_sin(double x) {
 
 static ValueReference inputs[MAX_INPUTS];
 static size_t n_inputs = 0;
+static double input_offset = 0.0;
 
-/* The inputs: sines of different frequency and phase, 0.01 in the input's unit (10 mm of road). */
+/* The inputs: sines of different frequency and phase, 0.01 in the input's unit (10 mm of road),
+ * around input_offset. */
 static void road(double t, double q[MAX_INPUTS]) {
     static const double frequency[4] = {1.5, 1.7, 2.3, 2.9};
     static const double phase[4] = {0.0, 0.3, 0.6, 0.9};
     const double pi = 3.14159265358979311600;
     for (size_t i = 0; i < n_inputs; i++)
-        q[i] = 0.01 * det_sin(2.0 * pi * frequency[i % 4] * t + phase[i % 4] + 0.2 * (double)(i / 4));
+        q[i] = input_offset + 0.01 * det_sin(2.0 * pi * frequency[i % 4] * t + phase[i % 4] + 0.2 * (double)(i / 4));
 }
 
 static ValueReference outputs[MAX_OUTPUTS];
@@ -441,9 +447,17 @@ static size_t parse_vrs(const char *text, ValueReference *vrs, size_t capacity) 
 }
 
 int main(int argc, char **argv) {
-    if (argc != 6 || (strcmp(argv[1], "2") != 0 && strcmp(argv[1], "3") != 0)) {
-        fprintf(stderr, "usage: %s 2|3 BINARY GUID INPUT_VRS OUTPUT_VRS\n", argv[0]);
+    if ((argc != 6 && argc != 7) || (strcmp(argv[1], "2") != 0 && strcmp(argv[1], "3") != 0)) {
+        fprintf(stderr, "usage: %s 2|3 BINARY GUID INPUT_VRS OUTPUT_VRS [OFFSET]\n", argv[0]);
         return 2;
+    }
+    if (argc == 7) {
+        char *end;
+        input_offset = strtod(argv[6], &end);
+        if (end == argv[6] || *end != '\0' || !isfinite(input_offset)) {
+            fprintf(stderr, "FAIL: bad offset %s\n", argv[6]);
+            return 2;
+        }
     }
     fmi = argv[1][0] == '2' ? &fmi2_api : &fmi3_api;
     const char *path = argv[2], *guid = argv[3];

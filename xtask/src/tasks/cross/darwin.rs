@@ -1,0 +1,135 @@
+//! macOS: the dylibs for Intel and Apple silicon, linked by zig (from PyPI's `ziglang`, which
+//! ships zig with the stubs of macOS's system libraries, so no Apple SDK is needed), and checked
+//! statically with our Mach-O reader (`macho`): the CPU type, exactly the FMI exports, and
+//! nothing loaded but macOS's own libraries. Nothing here can run them.
+//!
+//! zig is called through a two-line wrapper per target, as cargo's linker: cargo-zigbuild would
+//! do the same, but as a second cargo front end it could not share the one cargo run of all
+//! cross targets (`build`), and its wheel brings a second binary for what a shell line does.
+
+use std::fs;
+use std::os::unix::fs::PermissionsExt;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use super::macho::{self, MachO, CPU_TYPE_ARM64, CPU_TYPE_X86_64, MH_DYLIB};
+use super::{check_exports, check_needs, unavailable, Group, Requirement};
+use crate::archive::{self, FmuCrate, Platform, Standard, FMUS, VEHICLE_CARGO};
+use crate::{command, paths, Result};
+
+/// The PyPI package and the version the build was tested with.
+const ZIGLANG: &str = "ziglang==0.17.1";
+/// rustc strips the apple targets' release libraries with `rust-objcopy`, which Debian's Rust
+/// does not ship; the libraries carry no debug information to strip (release profile).
+pub const RUSTFLAGS: &str = "-Cstrip=none";
+
+/// The venv zig is installed into (`install_zig`).
+fn zig_venv() -> PathBuf {
+    paths::target_dir().join("zig")
+}
+
+fn zig_python() -> PathBuf {
+    zig_venv().join("bin").join("python")
+}
+
+/// Why the dylibs cannot be built, or `Ok` when they can (Debian's Rust is checked apart).
+pub fn toolchain() -> std::result::Result<(), String> {
+    let works = Command::new(zig_python()).args(["-m", "ziglang", "version"]).output();
+    match works {
+        Ok(output) if output.status.success() => Ok(()),
+        _ => Err(format!("zig is not installed in {} (PyPI package {ZIGLANG})", zig_venv().display())),
+    }
+}
+
+/// Installs zig from PyPI into its venv, unless it is there.
+pub fn install_zig() -> Result<()> {
+    if toolchain().is_ok() {
+        eprintln!("setup-cross: zig already installed in {}", zig_venv().display());
+        return Ok(());
+    }
+    command::run(Command::new("python3").args(["-m", "venv"]).arg(zig_venv()))?;
+    command::run(Command::new(zig_venv().join("bin").join("pip")).args([
+        "install",
+        "--disable-pip-version-check",
+        "--quiet",
+        ZIGLANG,
+    ]))
+}
+
+/// Writes the linker wrapper of the Rust target `triple` into `target_dir`; returns its path.
+pub fn linker(triple: &str, target_dir: &Path) -> Result<PathBuf> {
+    let zig_target = match triple {
+        "x86_64-apple-darwin" => "x86_64-macos",
+        "aarch64-apple-darwin" => "aarch64-macos",
+        _ => return Err(format!("no zig target for {triple}").into()),
+    };
+    let wrapper = target_dir.join(format!("zig-cc-{triple}"));
+    fs::create_dir_all(target_dir)?;
+    let python = zig_python();
+    fs::write(&wrapper, format!("#!/bin/sh\nexec '{}' -m ziglang cc -target {zig_target} \"$@\"\n", python.display()))?;
+    fs::set_permissions(&wrapper, fs::Permissions::from_mode(0o755))?;
+    Ok(wrapper)
+}
+
+/// The environment the cross build needs for zig: its caches in the target directory.
+pub fn environment(target_dir: &Path) -> [(&'static str, PathBuf); 2] {
+    let cache = target_dir.join("zig-cache");
+    [("ZIG_GLOBAL_CACHE_DIR", cache.clone()), ("ZIG_LOCAL_CACHE_DIR", cache)]
+}
+
+/// Checks that `library` is a Mach-O dylib for `platform`'s CPU that exports exactly the FMI
+/// functions of `fmu` and loads macOS's own libraries only; returns what it loads.
+pub fn inspect(platform: Platform, library: &Path, fmu: &FmuCrate) -> Result<String> {
+    let bytes = fs::read(library).map_err(|error| format!("cannot read {}: {error}", library.display()))?;
+    let file = MachO::parse(&bytes).map_err(|error| format!("{}: {error}", library.display()))?;
+    let (cpu, name) = match platform {
+        Platform::DarwinX86_64 => (CPU_TYPE_X86_64, "x86_64"),
+        Platform::DarwinAarch64 => (CPU_TYPE_ARM64, "arm64"),
+        _ => return Err(format!("{platform:?} is not a macOS platform").into()),
+    };
+    if file.cpu_type != cpu || file.file_type != MH_DYLIB {
+        return Err(format!(
+            "{} is not a {name} dylib (CPU type {:#x}, file type {})",
+            library.display(),
+            file.cpu_type,
+            file.file_type
+        )
+        .into());
+    }
+    check_exports(library, file.exports.iter().map(String::as_str).collect(), fmu)?;
+    check_needs(library, &file.dylibs, macho::is_system_dylib, "macOS")?;
+    Ok(format!("is a {name} Mach-O dylib, exports the FMI functions; loads {}", file.dylibs.join(", ")))
+}
+
+/// The stage of `cargo xtask test`: the dylibs as packed, in every archive `cargo xtask fmu`
+/// wrote (`fmu` is VehicleCargo's FMI 2.0 one), checked as at the build (`inspect`).
+pub fn static_test(fmu: &Path, requirement: Requirement) -> Result<()> {
+    let entry = Platform::DarwinX86_64.binary_entry(VEHICLE_CARGO.model_identifier);
+    if archive::read_entry(fmu, &entry).is_err() {
+        let reason = format!("{} has no {entry}", fmu.display());
+        return unavailable(Group::Darwin, requirement, "test SKIPPED", &reason);
+    }
+    let dir = paths::target_dir().join("cross").join(format!("darwin-test-{}", std::process::id()));
+    for crate_ in FMUS {
+        for standard in [Standard::Fmi2, Standard::Fmi3] {
+            let archive = if crate_ == VEHICLE_CARGO && standard == Standard::Fmi2 {
+                fmu.to_path_buf()
+            } else {
+                crate_.fmu_path_of(standard)
+            };
+            for platform in [Platform::DarwinX86_64, Platform::DarwinAarch64] {
+                let at = dir.join(platform.folder(standard));
+                fs::create_dir_all(&at)?;
+                let dylib = archive::extract_binary(&archive, crate_.model_identifier, platform, &at)?.binary;
+                let report = inspect(platform, &dylib, &crate_)?;
+                println!(
+                    "{} FMI {} {}: {report}",
+                    crate_.model_identifier,
+                    standard.version(),
+                    platform.folder(standard)
+                );
+            }
+        }
+    }
+    Ok(fs::remove_dir_all(&dir)?)
+}
