@@ -20,6 +20,8 @@ tasks:
   test       cargo tests, FMU packing, the win64 DLL under wine, the aarch64 library under
              qemu-user, the macOS dylibs checked statically, then the Python harness in
              fmu-tests/ (`--require NAME`, as for fmu: fail instead of skipping)
+  cross-test the win64, aarch64-linux and macOS stages of `test` alone, on the packed FMUs
+             (`--require NAME`)
   setup-cross  install the cross toolchains, wine and qemu-user with apt-get (as root) and zig
              from PyPI
   bench      time a step of the packed FMU against its bare arithmetic (`cargo xtask bench --help`)
@@ -40,6 +42,7 @@ fn main() -> ExitCode {
         Some("simulate") => simulate::run(&args[1..]),
         Some("test") => test::run(&args[1..]),
         Some("setup-cross") => cross::setup(),
+        Some("cross-test") => test::cross(&args[1..]),
         Some("bench") => bench::run(&args[1..]),
         Some("paper") => paper::run(&args[1..]),
         Some("picture") => picture::run(&args[1..]),

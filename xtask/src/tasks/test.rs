@@ -8,6 +8,7 @@ use std::fs;
 use std::path::Path;
 use std::process::Command;
 
+use crate::archive::VEHICLE_CARGO;
 use crate::tasks::cross::{self, Group};
 use crate::tasks::{self};
 use crate::{command, paths, python, Result};
@@ -33,6 +34,23 @@ pub fn run(args: &[String]) -> Result<()> {
     stage("fuzz smoke run", fuzz_smoke)?;
     println!("xtask test: all stages passed");
     Ok(())
+}
+
+/// `cargo xtask cross-test [--require NAME]...`: the cross-platform stages alone, on the
+/// archives the last `cargo xtask fmu` packed.
+pub fn cross(args: &[String]) -> Result<()> {
+    cross_stages(&VEHICLE_CARGO.fmu_path(), &cross::Requirements::from_args(args)?)
+}
+
+/// The win64 DLLs under wine and the aarch64 libraries under qemu-user against linux64, and
+/// the macOS dylibs checked statically, from the archives (`fmu` is VehicleCargo's FMI 2.0 one).
+fn cross_stages(fmu: &Path, requirements: &cross::Requirements) -> Result<()> {
+    for (group, name) in
+        [(Group::Win64, "win64 DLL under wine"), (Group::Aarch64Linux, "aarch64-linux under qemu-user")]
+    {
+        stage(name, || cross::emulated_test(group, fmu, requirements.of(group)))?;
+    }
+    stage("macOS dylibs checked statically", || cross::darwin_static_test(fmu, requirements.of(Group::Darwin)))
 }
 
 fn stage<T>(name: &str, task: impl FnOnce() -> Result<T>) -> Result<T> {

@@ -20,8 +20,16 @@ use crate::{command, paths, Result};
 /// The PyPI package and the version the build was tested with.
 const ZIGLANG: &str = "ziglang==0.17.1";
 /// rustc strips the apple targets' release libraries with `rust-objcopy`, which Debian's Rust
-/// does not ship; the libraries carry no debug information to strip (release profile).
-pub const RUSTFLAGS: &str = "-Cstrip=none";
+/// does not ship; the libraries carry no debug information to strip (release profile). zig's
+/// Mach-O linker ignores the export list rustc gives it (`-exported_symbols_list`), so every
+/// Rust symbol (std's too, built with these flags) is made hidden at compile time instead; the
+/// `#[no_mangle]` FMI functions stay exported.
+pub const RUSTFLAGS: &str = "-Cstrip=none -Zdefault-visibility=hidden";
+/// What the dylibs export besides the FMI functions, because zig's linker ignores the export
+/// list: the Mach-O header and `__dso_handle`, which the linker defines, and compiler-builtins'
+/// two availability checks (`#[no_mangle]` there, as in C's compiler-rt).
+const RUNTIME_EXPORTS: [&str; 4] =
+    ["_mh_dylib_header", "__dso_handle", "__isPlatformVersionAtLeast", "__isOSVersionAtLeast"];
 
 /// The venv zig is installed into (`install_zig`).
 fn zig_venv() -> PathBuf {
@@ -96,7 +104,8 @@ pub fn inspect(platform: Platform, library: &Path, fmu: &FmuCrate) -> Result<Str
         )
         .into());
     }
-    check_exports(library, file.exports.iter().map(String::as_str).collect(), fmu)?;
+    let exports = file.exports.iter().map(String::as_str).filter(|name| !RUNTIME_EXPORTS.contains(name));
+    check_exports(library, exports.collect(), fmu)?;
     check_needs(library, &file.dylibs, macho::is_system_dylib, "macOS")?;
     Ok(format!("is a {name} Mach-O dylib, exports the FMI functions; loads {}", file.dylibs.join(", ")))
 }
@@ -132,4 +141,22 @@ pub fn static_test(fmu: &Path, requirement: Requirement) -> Result<()> {
         }
     }
     Ok(fs::remove_dir_all(&dir)?)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_linker_wrapper_calls_zig_for_the_mac_target() {
+        let dir = std::env::temp_dir().join(format!("xtask-zig-wrapper-{}", std::process::id()));
+        let wrapper = linker("aarch64-apple-darwin", &dir).unwrap();
+        let script = fs::read_to_string(&wrapper).unwrap();
+        assert!(
+            script.starts_with("#!/bin/sh\nexec '") && script.contains(" -m ziglang cc -target aarch64-macos \"$@\"")
+        );
+        assert_eq!(fs::metadata(&wrapper).unwrap().permissions().mode() & 0o777, 0o755);
+        assert!(linker("aarch64-unknown-linux-gnu", &dir).is_err(), "zig links the Mac targets only");
+        fs::remove_dir_all(&dir).unwrap();
+    }
 }
