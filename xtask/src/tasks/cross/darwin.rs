@@ -97,7 +97,7 @@ pub fn inspect(platform: Platform, library: &Path, fmu: &FmuCrate) -> Result<Str
     };
     if file.cpu_type != cpu || file.file_type != MH_DYLIB {
         return Err(format!(
-            "{} is not a {name} dylib (CPU type {:#x}, file type {})",
+            "{} is not a Mach-O dylib for {name} (CPU type {:#x}, file type {})",
             library.display(),
             file.cpu_type,
             file.file_type
@@ -107,7 +107,7 @@ pub fn inspect(platform: Platform, library: &Path, fmu: &FmuCrate) -> Result<Str
     let exports = file.exports.iter().map(String::as_str).filter(|name| !RUNTIME_EXPORTS.contains(name));
     check_exports(library, exports.collect(), fmu)?;
     check_needs(library, &file.dylibs, macho::is_system_dylib, "macOS")?;
-    Ok(format!("is a {name} Mach-O dylib, exports the FMI functions; loads {}", file.dylibs.join(", ")))
+    Ok(format!("is a Mach-O dylib for {name}, exports the FMI functions; loads {}", file.dylibs.join(", ")))
 }
 
 /// The stage of `cargo xtask test`: the dylibs as packed, in every archive `cargo xtask fmu`
@@ -146,6 +146,7 @@ pub fn static_test(fmu: &Path, requirement: Requirement) -> Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::archive::VALVE_CONTROLLER;
 
     #[test]
     fn the_linker_wrapper_calls_zig_for_the_mac_target() {
@@ -158,5 +159,34 @@ mod tests {
         assert_eq!(fs::metadata(&wrapper).unwrap().permissions().mode() & 0o777, 0o755);
         assert!(linker("aarch64-unknown-linux-gnu", &dir).is_err(), "zig links the Mac targets only");
         fs::remove_dir_all(&dir).unwrap();
+    }
+
+    /// `inspect` of a made-up dylib of `cpu` loading `dylibs` that exports ValveController's
+    /// FMI functions, the runtime's four and `extra`.
+    fn inspect_made_up(cpu: u32, dylibs: &[&str], extra: &[&str]) -> Result<String> {
+        let fmi = super::super::exported_functions(&VALVE_CONTROLLER, false);
+        let names: Vec<String> =
+            fmi.iter().chain(&RUNTIME_EXPORTS).chain(extra).map(|name| format!("_{name}")).collect();
+        let symbols: Vec<(&str, u8)> = names.iter().map(|name| (name.as_str(), macho::EXPORTED)).collect();
+        let dir = std::env::temp_dir().join(format!("xtask-macho-{}-{}", std::process::id(), extra.len()));
+        fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("ValveController.dylib");
+        fs::write(&path, macho::dylib(cpu, dylibs, &symbols)).unwrap();
+        let result = inspect(Platform::DarwinAarch64, &path, &VALVE_CONTROLLER);
+        fs::remove_dir_all(&dir).unwrap();
+        result
+    }
+
+    #[test]
+    fn a_dylib_passes_with_the_fmi_exports_the_right_cpu_and_system_libraries_only() {
+        let system = ["/usr/lib/libSystem.B.dylib"];
+        let report = inspect_made_up(CPU_TYPE_ARM64, &system, &[]).unwrap();
+        assert!(report.contains("arm64") && report.contains("libSystem"), "{report}");
+        let error = inspect_made_up(CPU_TYPE_X86_64, &system, &[]).unwrap_err().to_string();
+        assert!(error.contains("not a Mach-O dylib for arm64"), "{error}");
+        let error = inspect_made_up(CPU_TYPE_ARM64, &system, &["_RNvCs1_3std2rt10lang_start"]).unwrap_err();
+        assert!(error.to_string().contains("not exactly its FMI functions"), "{error}");
+        let error = inspect_made_up(CPU_TYPE_ARM64, &["@rpath/libunwind.dylib"], &[]).unwrap_err();
+        assert!(error.to_string().contains("which macOS does not have"), "{error}");
     }
 }

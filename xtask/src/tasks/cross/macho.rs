@@ -91,41 +91,46 @@ pub fn is_system_dylib(install_name: &str) -> bool {
     install_name.starts_with("/usr/lib/") || install_name.starts_with("/System/Library/")
 }
 
+/// A dylib of `cpu_type` that loads `dylibs` and has the symbols `(name, n_type)`, for tests.
+#[cfg(test)]
+pub fn dylib(cpu_type: u32, dylibs: &[&str], symbols: &[(&str, u8)]) -> Vec<u8> {
+    let words = |values: &[u32]| values.iter().flat_map(|v| v.to_le_bytes()).collect::<Vec<u8>>();
+    let mut commands = Vec::new();
+    for name in dylibs {
+        let size = (24 + name.len() + 1).next_multiple_of(8);
+        let mut command = words(&[0xc, size as u32, 24, 2, 0x1_0000, 0x1_0000]);
+        command.extend(name.as_bytes());
+        command.resize(size, 0);
+        commands.extend(command);
+    }
+    let symtab_at = HEADER_SIZE + commands.len() + 24;
+    let mut strings = vec![0u8];
+    let mut table = Vec::new();
+    for (name, kind) in symbols {
+        table.extend(words(&[strings.len() as u32]));
+        table.extend([*kind, 1, 0, 0]);
+        table.extend([0u8; 8]);
+        strings.extend(name.as_bytes());
+        strings.push(0);
+    }
+    let strings_at = symtab_at + table.len();
+    commands.extend(words(&[LC_SYMTAB, 24, symtab_at as u32, symbols.len() as u32]));
+    commands.extend(words(&[strings_at as u32, strings.len() as u32]));
+    let count = dylibs.len() as u32 + 1;
+    let mut file = words(&[MH_MAGIC_64, cpu_type, 0, MH_DYLIB, count, commands.len() as u32, 0, 0]);
+    file.extend(commands);
+    file.extend(table);
+    file.extend(strings);
+    file
+}
+
+/// `n_type` of an exported symbol, for tests.
+#[cfg(test)]
+pub const EXPORTED: u8 = N_SECT | N_EXT;
+
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// A dylib of `cpu_type` that loads `dylibs` and has the symbols `(name, n_type)`.
-    fn dylib(cpu_type: u32, dylibs: &[&str], symbols: &[(&str, u8)]) -> Vec<u8> {
-        let words = |values: &[u32]| values.iter().flat_map(|v| v.to_le_bytes()).collect::<Vec<u8>>();
-        let mut commands = Vec::new();
-        for name in dylibs {
-            let size = (24 + name.len() + 1).next_multiple_of(8);
-            let mut command = words(&[0xc, size as u32, 24, 2, 0x1_0000, 0x1_0000]);
-            command.extend(name.as_bytes());
-            command.resize(size, 0);
-            commands.extend(command);
-        }
-        let symtab_at = HEADER_SIZE + commands.len() + 24;
-        let mut strings = vec![0u8];
-        let mut table = Vec::new();
-        for (name, kind) in symbols {
-            table.extend(words(&[strings.len() as u32]));
-            table.extend([*kind, 1, 0, 0]);
-            table.extend([0u8; 8]);
-            strings.extend(name.as_bytes());
-            strings.push(0);
-        }
-        let strings_at = symtab_at + table.len();
-        commands.extend(words(&[LC_SYMTAB, 24, symtab_at as u32, symbols.len() as u32]));
-        commands.extend(words(&[strings_at as u32, strings.len() as u32]));
-        let count = dylibs.len() as u32 + 1;
-        let mut file = words(&[MH_MAGIC_64, cpu_type, 0, MH_DYLIB, count, commands.len() as u32, 0, 0]);
-        file.extend(commands);
-        file.extend(table);
-        file.extend(strings);
-        file
-    }
 
     #[test]
     fn cpu_dylibs_and_exports_are_read() {
