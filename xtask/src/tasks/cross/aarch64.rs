@@ -56,7 +56,7 @@ struct ElfDump {
     class: Option<String>,
     machine: Option<String>,
     needed: Vec<String>,
-    /// The defined global symbols of the dynamic symbol table, without their versions.
+    /// The defined global and weak symbols of the dynamic symbol table, without their versions.
     exports: Vec<String>,
 }
 
@@ -72,9 +72,10 @@ impl ElfDump {
             } else if line.contains("(NEEDED)") {
                 let name = line.split_once('[').and_then(|(_, rest)| rest.split_once(']'));
                 parsed.needed.extend(name.map(|(name, _)| name.to_owned()));
-            } else if let [_, _, _, kind, bind, _, index, name, ..] = line.split_whitespace().collect::<Vec<_>>()[..] {
-                // "Num: Value Size Type Bind Vis Ndx Name": defined (not UND) global functions.
-                if kind == "FUNC" && bind == "GLOBAL" && index != "UND" {
+            } else if let [_, _, _, _, bind, _, index, name, ..] = line.split_whitespace().collect::<Vec<_>>()[..] {
+                // "Num: Value Size Type Bind Vis Ndx Name": defined (not UND) global or weak
+                // symbols of any type.
+                if (bind == "GLOBAL" || bind == "WEAK") && index != "UND" {
                     parsed.exports.push(name.split('@').next().unwrap_or(name).to_owned());
                 }
             }
@@ -139,7 +140,7 @@ Symbol table '.dynsym' contains 4 entries:
                 class: Some("ELF64".into()),
                 machine: Some("AArch64".into()),
                 needed: vec!["libgcc_s.so.1".into(), "libc.so.6".into()],
-                exports: vec!["fmi2DoStep".into()],
+                exports: vec!["fmi2DoStep".into(), "weak_one".into(), "some_data".into()],
             }
         );
         assert!(is_system_library("libc.so.6") && !is_system_library("libstdc++.so.6"));
