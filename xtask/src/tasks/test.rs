@@ -1,24 +1,32 @@
 //! `cargo xtask test`: every check the project has, in order, stopping at the first failure:
-//! the cargo tests, packing the FMU, its win64 DLL under wine against its linux64 binary (when
-//! the cross toolchain and wine are installed), then the Python harness in fmu-tests/ against
+//! the cargo tests, packing the FMU, its win64 DLL under wine and its aarch64 library under
+//! qemu-user against its linux64 binary, the macOS dylibs checked statically (each when its
+//! toolchain is installed), then the Python harness in fmu-tests/ against
 //! that FMU, and last a 20-second run of each fuzz target (when cargo-fuzz is installed).
 
 use std::fs;
 use std::path::Path;
 use std::process::Command;
 
-use crate::tasks::{self, win64};
+use crate::archive::VEHICLE_CARGO;
+use crate::tasks::cross::{self, Group};
+use crate::tasks::{self};
 use crate::{command, paths, python, Result};
 
 /// pytest's exit code when it collected no test.
 const PYTEST_NO_TESTS: i32 = 5;
 
-/// `cargo xtask test [--require win64]`.
+/// `cargo xtask test [--require NAME]...`.
 pub fn run(args: &[String]) -> Result<()> {
-    let requirement = win64::Requirement::from_args(args)?;
+    let requirements = cross::Requirements::from_args(args)?;
     stage("cargo test --workspace", || command::run(command::cargo().args(["test", "--workspace"])))?;
-    let fmu = stage("pack the FMU", || tasks::fmu::build_with(requirement))?;
-    stage("win64 DLL under wine", || win64::wine_test(&fmu, requirement))?;
+    let fmu = stage("pack the FMU", || tasks::fmu::build_with(&requirements))?;
+    for (group, name) in
+        [(Group::Win64, "win64 DLL under wine"), (Group::Aarch64Linux, "aarch64-linux under qemu-user")]
+    {
+        stage(name, || cross::emulated_test(group, &fmu, requirements.of(group)))?;
+    }
+    stage("macOS dylibs checked statically", || cross::darwin_static_test(&fmu, requirements.of(Group::Darwin)))?;
     let interpreter = stage("Python environment", python::environment)?;
     stage("mypy studies", || mypy(&interpreter))?;
     let engine = stage("the run engine (release xtask)", tasks::engine::build)?;
@@ -26,6 +34,23 @@ pub fn run(args: &[String]) -> Result<()> {
     stage("fuzz smoke run", fuzz_smoke)?;
     println!("xtask test: all stages passed");
     Ok(())
+}
+
+/// `cargo xtask cross-test [--require NAME]...`: the cross-platform stages alone, on the
+/// archives the last `cargo xtask fmu` packed.
+pub fn cross(args: &[String]) -> Result<()> {
+    cross_stages(&VEHICLE_CARGO.fmu_path(), &cross::Requirements::from_args(args)?)
+}
+
+/// The win64 DLLs under wine and the aarch64 libraries under qemu-user against linux64, and
+/// the macOS dylibs checked statically, from the archives (`fmu` is VehicleCargo's FMI 2.0 one).
+fn cross_stages(fmu: &Path, requirements: &cross::Requirements) -> Result<()> {
+    for (group, name) in
+        [(Group::Win64, "win64 DLL under wine"), (Group::Aarch64Linux, "aarch64-linux under qemu-user")]
+    {
+        stage(name, || cross::emulated_test(group, fmu, requirements.of(group)))?;
+    }
+    stage("macOS dylibs checked statically", || cross::darwin_static_test(fmu, requirements.of(Group::Darwin)))
 }
 
 fn stage<T>(name: &str, task: impl FnOnce() -> Result<T>) -> Result<T> {
