@@ -1,7 +1,8 @@
-"""The FMI 3.0 archives in readers older or other than the harness's fmpy: fmpy 0.3.20 (the one
-cofmupy pins, in a venv of its own: requirements-fmpy-0.3.20.txt) reads and simulates each as
-fmpy 0.3.32 does, and Ecos's command line (the `ecos` program ecospy's wheel ships) simulates
-each as fmpy does, to the six decimals of its CSV.
+"""The archives in readers older or other than the harness's fmpy: fmpy 0.3.20 (the one cofmupy
+pins, in a venv of its own with cofmupy: requirements-fmpy-0.3.20.txt) reads and simulates each
+FMI 3.0 archive as fmpy 0.3.32 does; Ecos's command line (the `ecos` program ecospy's wheel
+ships) simulates each as fmpy does, to the six decimals of its CSV; cofmupy's master runs the
+three FMI 2.0 archives as one system.
 
 Ecos prints `Function "fmi3GetVersion" is not provided by this FMU.` for every FMI 3.0 archive:
 it asks the version while it reads the model description, before fmi4c has loaded the binary
@@ -50,7 +51,7 @@ INPUTS = {"VehicleCargo": road_table, "RoadProfile": speed_table, "ValveControll
 
 @pytest.fixture(scope="session")
 def old_fmpy():
-    """The python of a venv with fmpy 0.3.20; pip runs when the requirements changed."""
+    """The python of a venv with fmpy 0.3.20 and cofmupy; pip runs when the requirements changed."""
     python, stamp = VENV / "bin" / "python", VENV / ".requirements-stamp"
     wanted = REQUIREMENTS.read_bytes()
     if not python.exists():
@@ -126,3 +127,26 @@ def test_ecos_command_line_simulates_the_fmi3_archive_as_fmpy(name, ecos_cli, tm
         assert np.all(np.isfinite(csv[n])), n
         # Ecos writes six decimals.
         assert np.max(np.abs(csv[n] - expected[n][rows])) <= 5e-7 + 1e-9 * np.max(np.abs(expected[n])), n
+
+
+def test_cofmupy_runs_the_three_fmi2_archives_as_one_system(old_fmpy, tmp_path):
+    """cofmupy 1.0.0 (FMI 2.0 Co-Simulation through fmpy 0.3.20) loads the three archives, wires
+    them as the semi-active system and steps it 2 s: every series finite, the road exactly
+    RoadProfile's own run in fmpy (cofmupy records the values after each step at the step's
+    start time), the truck shaken by it and the valves within their range. Its Jacobi master's
+    own conventions (what it sets before initialization and each step) are not ours to check."""
+    out = tmp_path / "cofmupy.npz"
+    steps = round(STOP / H)
+    archives = [str(archive_path(name, "2.0")) for name in ("RoadProfile", "VehicleCargo", "ValveController")]
+    done = subprocess.run([old_fmpy, str(HERE / "cofmupy_system.py"), *archives, str(steps), str(out)],
+                          capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stdout + done.stderr
+    got = dict(np.load(out))
+    assert len(got["time"]) == steps and all(np.isfinite(v).all() for v in got.values())
+    road = fmpy.simulate_fmu(str(archive_path("RoadProfile", "2.0")), stop_time=STOP, output_interval=H,
+                             start_values={"speed": 20.0}, output=["q1", "q2", "q3", "q4"])
+    for q in ("q1", "q2", "q3", "q4"):
+        assert np.array_equal(got[f"road.{q}"], road[q][1:]), q
+    assert np.max(np.abs(got["truck.cargo2_acc_z"])) > 1.0, "the road did not shake the truck"
+    for valve in ("valve.valve_rl", "valve.valve_rr"):
+        assert ((got[valve] >= 0.0) & (got[valve] <= 1.0)).all(), valve
