@@ -3,7 +3,9 @@
 //! an augmented matrix. It is exact for any h, so it only has to be recomputed when h or a
 //! parameter changes.
 
-use super::state_space::{is_zero, matvec, Inputs, StateSpace};
+use super::expm;
+use super::kernels::{self, Kernel};
+use super::state_space::{is_zero, matvec, Inputs, StateSpace, WEIGHTING_STATES};
 use nalgebra::{DMatrix, DVector};
 
 /// The largest ‖h·M‖ (Frobenius) a discretization is computed for: about 2e6 s at the paper's
@@ -17,6 +19,8 @@ pub struct ExactStep {
     truck: usize,
     /// [Φ Γ0 Γ1]: n rows, n + 8 columns, stored by columns (contiguous for the product).
     columns: DMatrix<f64>,
+    /// The path the products run on.
+    kernel: Kernel,
 }
 
 impl ExactStep {
@@ -24,26 +28,49 @@ impl ExactStep {
     /// None for a step far beyond the model's time scales (beyond MAX_SCALED_NORM, or whose
     /// exponential is not finite).
     pub fn new(ss: &StateSpace, h: f64) -> Option<Self> {
+        Self::with_kernel(ss, h, kernels::current())
+    }
+
+    /// The same on a given kernel path (every path gives the same bits).
+    pub fn with_kernel(ss: &StateSpace, h: f64, kernel: Kernel) -> Option<Self> {
         let n = ss.states();
-        let mut aug = DMatrix::zeros(n + 8, n + 8);
-        aug.view_mut((0, 0), (n, n)).copy_from(&ss.a);
-        aug.view_mut((0, n), (n, 4)).copy_from(&ss.bq);
-        aug.view_mut((0, n + 4), (n, 4)).copy_from(&ss.bqd);
-        aug.view_mut((n, n + 4), (4, 4)).fill_with_identity();
-        // nalgebra's exponential estimates norms of (h·M)^8: far beyond the model's time scales
-        // they overflow and its scaling loop never ends. No step that long means anything here.
-        let scaled = h * aug.norm();
+        let truck = ss.weighting();
+        // No weighting state feeds the truck: the structure the exponential relies on.
+        assert!(
+            ss.a.view((0, truck), (truck, n - truck)).iter().all(|&v| v == 0.0),
+            "the truck's rows are the truck's"
+        );
+        let scaled = h * (ss.a.norm_squared() + ss.bq.norm_squared() + ss.bqd.norm_squared() + 4.0).sqrt();
         if !scaled.is_finite() || scaled > MAX_SCALED_NORM {
             return None;
         }
-        let e = (aug * h).exp();
-        let mut columns = e.rows(0, n).into_owned();
-        // No weighting state feeds the truck, so Φ's block of the truck's rows and the
-        // weighting's columns is zero: set it so (the exponential leaves rounding noise there),
-        // which lets `advance` skip it and keeps the truck's states those of the truck alone.
-        let truck = ss.weighting();
-        columns.view_mut((0, truck), (truck, n - truck)).fill(0.0);
-        columns.iter().all(|v| v.is_finite()).then_some(ExactStep { h, truck, columns })
+        // h·M in the exponential's order: the truck's states, the inputs (q, then its slope),
+        // the weighting's states.
+        let d = n + 8;
+        let place = |i: usize| {
+            if i < truck {
+                i
+            } else if i < n {
+                i + 8
+            } else {
+                i - WEIGHTING_STATES
+            }
+        };
+        let mut m = vec![0.0; d * d];
+        for (source, first) in [(&ss.a, 0), (&ss.bq, n), (&ss.bqd, n + 4)] {
+            for (j, column) in source.column_iter().enumerate() {
+                let col = place(first + j);
+                for (i, &v) in column.iter().enumerate() {
+                    m[place(i) + col * d] = h * v;
+                }
+            }
+        }
+        for i in 0..4 {
+            m[place(n + i) + place(n + 4 + i) * d] = h;
+        }
+        let e = expm::exponential(kernel, &m, truck)?;
+        let columns = DMatrix::from_fn(n, d, |i, j| e[place(i) + place(j) * d]);
+        columns.iter().all(|v| v.is_finite()).then_some(ExactStep { h, truck, columns, kernel })
     }
 
     /// Advances x in place over one step; `scratch` is left holding the old state (no
@@ -56,6 +83,9 @@ impl ExactStep {
         let parts = [(phi, scratch.as_slice()), (gamma0, q0.as_slice()), (gamma1, slope.as_slice())];
         // Without input derivatives (the usual case) the slope's terms are zeros: skip them.
         let used = if is_zero(slope) { 2 } else { 3 };
-        matvec::truck_first(x.as_mut_slice(), &parts[..used], self.truck);
+        matvec::truck_first(self.kernel, x.as_mut_slice(), &parts[..used], self.truck);
     }
 }
+
+#[cfg(test)]
+mod tests;

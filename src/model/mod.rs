@@ -2,10 +2,13 @@
 
 pub mod adaptive;
 pub mod air_spring;
+mod dense;
 pub mod dof;
 pub mod drive;
 pub mod elements;
 pub mod exact;
+mod expm;
+pub mod kernels;
 pub mod nonlinear;
 pub mod params;
 pub mod range;

@@ -326,7 +326,7 @@ impl StateSpace {
         ];
         // Without input rates (the usual case) their terms are zeros: skip them.
         let used = if is_zero(q_rate) { 2 } else { 3 };
-        matvec::truck_first(out.as_mut_slice(), &parts[..used], self.weighting);
+        matvec::truck_first(super::kernels::current(), out.as_mut_slice(), &parts[..used], self.weighting);
     }
 
     /// Z̈ of the sprung degrees of freedom (seat, body, cargo: index `dof − dof::SEAT`), the

@@ -3,6 +3,8 @@
 //! the other added to it. So every path here gives the same bits as every other, and as gemv.
 //! With the row count a compile-time constant the sums stay in registers and the loops unroll.
 
+use crate::model::kernels::{dispatch, Kernel};
+
 /// Rows `first..first + R` of `m` (columns `stride` long) times `s`, added column after
 /// column to `acc`, or starting from the first product when `acc` is `None`.
 #[inline(always)]
@@ -53,9 +55,23 @@ fn fixed<const H: usize>(out: &mut [f64], parts: &[(&[f64], &[f64])]) {
 /// last columns (the truck's rows, which no weighting state feeds): those rows over the
 /// truck's columns only, then the weighting's rows over every column. The same sums as the
 /// dense product (the skipped terms are zeros), less a fifth of the work; `parts[0]` is the
-/// state matrix, the others the inputs'.
-pub fn truck_first(out: &mut [f64], parts: &[(&[f64], &[f64])], truck: usize) {
+/// state matrix, the others the inputs'. The truck's rows go in two passes of half of them on
+/// the baseline (SSE2 has 16 registers of two doubles), in one on the wider paths.
+pub fn truck_first(kernel: Kernel, out: &mut [f64], parts: &[(&[f64], &[f64])], truck: usize) {
     assert_eq!(out.len(), truck + super::WEIGHTING_STATES, "a truck model with its weighting");
+    truck_first_on(kernel, out, parts, truck)
+}
+
+dispatch! {
+    fn truck_first_on(out: &mut [f64], parts: &[(&[f64], &[f64])], truck: usize) {
+        baseline: in_halves,
+        avx2: whole,
+        avx512: whole,
+    }
+}
+
+#[inline(always)]
+fn in_halves(out: &mut [f64], parts: &[(&[f64], &[f64])], truck: usize) {
     match truck {
         // The air (32 states) and leaf (28) models.
         32 => triangular::<16>(out, parts),
@@ -65,10 +81,21 @@ pub fn truck_first(out: &mut [f64], parts: &[(&[f64], &[f64])], truck: usize) {
 }
 
 #[inline(always)]
+fn whole(out: &mut [f64], parts: &[(&[f64], &[f64])], truck: usize) {
+    match truck {
+        32 => triangular::<32>(out, parts),
+        28 => triangular::<28>(out, parts),
+        _ => product(out, parts),
+    }
+}
+
+#[inline(always)]
 fn triangular<const H: usize>(out: &mut [f64], parts: &[(&[f64], &[f64])]) {
-    let (stride, truck) = (out.len(), 2 * H);
+    let stride = out.len();
+    let truck = stride - super::WEIGHTING_STATES;
     let (top, weighting) = out.split_at_mut(truck);
-    for (half, first) in top.chunks_exact_mut(H).zip([0, H]) {
+    for (k, half) in top.chunks_exact_mut(H).enumerate() {
+        let first = k * H;
         let mut acc = None;
         for (k, &(m, s)) in parts.iter().enumerate() {
             let s = if k == 0 { &s[..truck] } else { s };

@@ -1,0 +1,263 @@
+//! The exponential of the exact step's augmented matrix, using its structure.
+//!
+//! With its indices ordered (T: the truck's states, U: the inputs q and their slopes, W: the
+//! weighting's states), h·[[A, Bq, Bq̇], [0, 0, I], [0, 0, 0]] has zero blocks (T, W), (U, T) and
+//! (U, W): nothing feeds the truck but the truck and the road, and the weighting feeds nothing.
+//! Sums, products and inverses of such matrices keep those zeros, so every product of the
+//! algorithm skips them (about half of a dense 48×48 product's work) and its solve runs block by
+//! block. The algorithm is the one of nalgebra's `exp` (Al-Mohy & Higham 2009, scaling and
+//! squaring with the [13/13] Padé approximant; scaling from ‖Aᵏ‖^(1/k), raised when |A|'s powers
+//! say so), with the norms of A⁸ and A¹⁰ bounded by those of A⁴ and A⁶ instead of computed,
+//! and without calls to libm (powers and logarithms of the norms are compared as products),
+//! so that the result is the same on every platform and kernel path.
+
+use super::dense::{gemm, lu, lu_solve, matvec, Block};
+use super::kernels::{dispatch, Kernel};
+
+/// Rows and columns of the inputs' block (q, then its slope).
+const U: usize = 8;
+/// Rows and columns of the weighting's block.
+const W: usize = super::state_space::WEIGHTING_STATES;
+
+/// The [13/13] Padé coefficients.
+const PADE_13: [f64; 14] = [
+    64_764_752_532_480_000.0,
+    32_382_376_266_240_000.0,
+    7_771_770_303_897_600.0,
+    1_187_353_796_428_800.0,
+    129_060_195_264_000.0,
+    10_559_470_521_600.0,
+    670_442_572_800.0,
+    33_522_128_640.0,
+    1_323_241_920.0,
+    40_840_800.0,
+    960_960.0,
+    16_380.0,
+    182.0,
+    1.0,
+];
+/// The largest scaled η for which the [13/13] approximant is accurate to the unit roundoff.
+const THETA_13: f64 = 4.25;
+/// (2m)!/(m!)² · (2m + 1)! for m = 13: the bound on the approximant's error terms behind `ell`.
+const ELL_13: f64 = (10_400_600u128 * 10_888_869_450_418_352_160_768_000_000u128) as f64;
+
+/// The structure's block sizes: `t` truck states, matrices `d = t + U + W` square.
+#[derive(Clone, Copy)]
+struct Shape {
+    t: usize,
+    d: usize,
+}
+
+impl Shape {
+    fn new(t: usize) -> Shape {
+        Shape { t, d: t + U + W }
+    }
+
+    /// The index ranges (start, length) of T, U, W and of T and U together.
+    fn ranges(self) -> [(usize, usize); 4] {
+        [(0, self.t), (self.t, U), (self.t + U, W), (0, self.t + U)]
+    }
+
+    fn block(self, rows: (usize, usize), cols: (usize, usize)) -> Block {
+        Block::of(self.d, rows, cols)
+    }
+}
+
+/// The matrices of one exponential, kept per thread: allocating them anew for each (a few
+/// hundred KiB) costs more than the arithmetic, as the allocator returns them to the system
+/// and takes them back page by page.
+#[derive(Default)]
+struct Work([Vec<f64>; 9]);
+
+thread_local! {
+    static WORK: std::cell::RefCell<Work> = std::cell::RefCell::new(Work::default());
+}
+
+/// exp(m) for a matrix `m` of `t` truck states (column-major, (T, U, W) order, zero in the
+/// blocks the structure has zero); None when a solve meets a singular block or the scaling
+/// would not end.
+pub fn exponential(kernel: Kernel, m: &[f64], t: usize) -> Option<Vec<f64>> {
+    assert_eq!(m.len(), Shape::new(t).d.pow(2), "a square matrix of the structure");
+    WORK.with(|work| exponential_for(kernel, m, t, &mut work.borrow_mut()))
+}
+
+dispatch! {
+    fn exponential_for(m: &[f64], t: usize, work: &mut Work) -> Option<Vec<f64>> {
+        baseline: exponential_in::<4, 4>,
+        avx2: exponential_in::<8, 4>,
+        avx512: exponential_in::<8, 4>,
+    }
+}
+
+#[inline(always)]
+fn exponential_in<const R: usize, const C: usize>(a: &[f64], t: usize, work: &mut Work) -> Option<Vec<f64>> {
+    let shape = Shape::new(t);
+    let [mb, a2, a4, a6, w, product, inner, u, v] = &mut work.0;
+    for buffer in [&mut *mb, &mut *a2, &mut *a4, &mut *a6, &mut *w, &mut *product, &mut *inner, &mut *u, &mut *v] {
+        buffer.resize(a.len(), 0.0);
+    }
+    // (No closures here: a closure is a function of its own, compiled without the wrapper's
+    // target features unless the compiler chooses to inline it.)
+    product_into::<R, C>(shape, a2, a, a);
+    product_into::<R, C>(shape, a4, a2, a2);
+    product_into::<R, C>(shape, a6, a4, a2);
+    let mut s = scaling(one_norm(shape, a4), one_norm(shape, a6))?;
+    s += ell::<R>(shape, a, s)?;
+    let f = (0..s).fold(1.0, |f, _| f * 0.5);
+    mb.copy_from_slice(a);
+    let f2 = f * f;
+    // 2⁻ˢ·A, 2⁻²ˢ·A², …: powers of two, exact.
+    for (m, factor) in [(&mut *mb, f), (&mut *a2, f2), (&mut *a4, f2 * f2), (&mut *a6, f2 * f2 * f2)] {
+        for x in m.iter_mut() {
+            *x *= factor;
+        }
+    }
+    let b = PADE_13;
+    combination(w, &[(b[13], a6), (b[11], a4), (b[9], a2)], 0.0, shape);
+    product_into::<R, C>(shape, product, a6, w);
+    combination(inner, &[(1.0, product), (b[7], a6), (b[5], a4), (b[3], a2)], b[1], shape);
+    product_into::<R, C>(shape, u, mb, inner);
+    combination(w, &[(b[12], a6), (b[10], a4), (b[8], a2)], 0.0, shape);
+    product_into::<R, C>(shape, product, a6, w);
+    combination(v, &[(1.0, product), (b[6], a6), (b[4], a4), (b[2], a2)], b[0], shape);
+    // P = U + V into `inner`, Q = V − U into `w`, then P ← Q⁻¹·P.
+    combination(inner, &[(1.0, u), (1.0, v)], 0.0, shape);
+    combination(w, &[(1.0, v), (-1.0, u)], 0.0, shape);
+    solve::<R, C>(shape, w, inner)?;
+    for _ in 0..s {
+        product_into::<R, C>(shape, product, inner, inner);
+        std::mem::swap(product, inner);
+    }
+    Some(inner.clone())
+}
+
+/// x·y for two matrices of the structure, its zero blocks skipped.
+#[inline(always)]
+fn product_into<const R: usize, const C: usize>(shape: Shape, out: &mut [f64], x: &[f64], y: &[f64]) {
+    let [t, u, w, tu] = shape.ranges();
+    let b = |rows, cols| shape.block(rows, cols);
+    out.fill(0.0);
+    // The truck's rows: X_TT·Y_T,TU, then X_TU·Y_UU into the inputs' columns.
+    gemm::<R, C>(out, b(t, tu), (x, b(t, t)), (y, b(t, tu)), false);
+    gemm::<R, C>(out, b(t, u), (x, b(t, u)), (y, b(u, u)), true);
+    gemm::<R, C>(out, b(u, u), (x, b(u, u)), (y, b(u, u)), false);
+    // The weighting's rows: X_W,TU·Y_TU,TU + X_WW·Y_W,TU, and X_WW·Y_WW.
+    gemm::<R, C>(out, b(w, tu), (x, b(w, tu)), (y, b(tu, tu)), false);
+    gemm::<R, C>(out, b(w, tu), (x, b(w, w)), (y, b(w, tu)), true);
+    gemm::<R, C>(out, b(w, w), (x, b(w, w)), (y, b(w, w)), false);
+}
+
+/// Q⁻¹·P for two matrices of the structure, block by block: the inputs' rows, the truck's,
+/// then the weighting's (each a solve with its diagonal block of Q); zero blocks stay zero.
+#[inline(always)]
+fn solve<const R: usize, const C: usize>(shape: Shape, q: &[f64], p: &mut [f64]) -> Option<()> {
+    let [t, u, w, tu] = shape.ranges();
+    let b = |rows, cols| shape.block(rows, cols);
+    solve_rows(q, p, shape.d, u, &[u])?;
+    subtract_product::<R, C>(p, b(t, u), (q, b(t, u)), b(u, u));
+    solve_rows(q, p, shape.d, t, &[tu])?;
+    subtract_product::<R, C>(p, b(w, tu), (q, b(w, tu)), b(tu, tu));
+    solve_rows(q, p, shape.d, w, &[tu, w])
+}
+
+/// Solves the diagonal block `rows` of `q` against the given column ranges of those rows of `p`.
+#[inline(always)]
+fn solve_rows(q: &[f64], p: &mut [f64], d: usize, rows: (usize, usize), cols: &[(usize, usize)]) -> Option<()> {
+    let n = rows.1;
+    let mut factors: Vec<f64> = (0..n).flat_map(|j| &q[rows.0 + (rows.0 + j) * d..][..n]).copied().collect();
+    let mut pivots = vec![0; n];
+    if !lu(&mut factors, n, &mut pivots) {
+        return None;
+    }
+    let blocks: Vec<Block> = cols.iter().map(|&c| Block::of(d, rows, c)).collect();
+    lu_solve(&factors, n, &pivots, p, &blocks);
+    Some(())
+}
+
+/// p[target] −= q[qb]·p[xb] (the part of P already solved, times Q's block off the diagonal).
+#[inline(always)]
+fn subtract_product<const R: usize, const C: usize>(p: &mut [f64], target: Block, (q, qb): (&[f64], Block), xb: Block) {
+    let mut product = vec![0.0; target.rows * target.cols];
+    let whole = Block::of(target.rows, (0, target.rows), (0, target.cols));
+    gemm::<R, C>(&mut product, whole, (q, qb), (p, xb), false);
+    for (j, column) in product.chunks_exact(target.rows).enumerate() {
+        let start = target.offset + j * target.stride;
+        for (v, pv) in p[start..start + target.rows].iter_mut().zip(column) {
+            *v -= pv;
+        }
+    }
+}
+
+/// out = Σ cₖ·mₖ (in the listed order) + `identity`·I.
+#[inline(always)]
+fn combination(out: &mut [f64], terms: &[(f64, &[f64])], identity: f64, shape: Shape) {
+    out.fill(-0.0);
+    for &(c, m) in terms {
+        for (o, v) in out.iter_mut().zip(m.iter()) {
+            *o += c * v;
+        }
+    }
+    for i in 0..shape.d {
+        out[i * (shape.d + 1)] += identity;
+    }
+}
+
+/// The largest column sum of magnitudes, each summed down its column.
+#[inline(always)]
+fn one_norm(shape: Shape, m: &[f64]) -> f64 {
+    m.chunks_exact(shape.d).map(|c| c.iter().fold(0.0, |s, v| s + v.abs())).fold(0.0, f64::max)
+}
+
+/// The least s ≥ 0 with η₅ = min(max(d₆, d₈), max(d₈, d₁₀)) ≤ θ₁₃·2ˢ, dₖ = ‖Aᵏ‖^(1/k), with
+/// d₈ ≤ d₄ and d₁₀ ≤ (‖A⁴‖·‖A⁶‖)^(1/10): each comparison dₖ ≤ θ raised to the k-th power.
+/// None when no s reaches it (norms not finite).
+fn scaling(n4: f64, n6: f64) -> Option<u32> {
+    (0..1100).find(|&s| {
+        let theta = (0..s).fold(THETA_13, |t, _| t * 2.0);
+        let t2 = theta * theta;
+        let (t4, t6) = (t2 * t2, t2 * t2 * t2);
+        n4 <= t4 && (n6 <= t6 || n4 * n6 <= t6 * t4)
+    })
+}
+
+/// How many more halvings the approximant's error bound asks for at 2⁻ˢ·A (nalgebra's `ell`
+/// for m = 13): the least ℓ ≥ 0 with α/u ≤ 2^(26ℓ), α = ‖|2⁻ˢA|²⁷‖₁ / (‖2⁻ˢA‖₁·ELL_13).
+#[inline(always)]
+fn ell<const R: usize>(shape: Shape, a: &[f64], s: u32) -> Option<u32> {
+    let d = shape.d;
+    let f = (0..s).fold(1.0, |f, _| f * 0.5);
+    // |2⁻ˢA|ᵀ by columns, so that v ← |2⁻ˢA|ᵀ·v (the column sums of the power) is a product.
+    let mut transposed = vec![0.0; d * d];
+    for (j, column) in a.chunks_exact(d).enumerate() {
+        for (i, &v) in column.iter().enumerate() {
+            transposed[j + i * d] = (v * f).abs();
+        }
+    }
+    let mut v = vec![1.0; d];
+    let whole = Block::of(d, (0, d), (0, d));
+    let column = Block::of(d, (0, d), (0, 1));
+    for _ in 0..27 {
+        match d {
+            // The air and leaf models.
+            48 => matvec::<48>(&transposed, &mut v),
+            44 => matvec::<44>(&transposed, &mut v),
+            _ => {
+                let mut next = vec![0.0; d];
+                gemm::<R, 1>(&mut next, column, (&transposed, whole), (&v, column), false);
+                v = next;
+            }
+        }
+    }
+    let power_norm = v.iter().fold(0.0, |m: f64, &x| m.max(x));
+    let norm = one_norm(shape, a) * f;
+    if power_norm == 0.0 {
+        return Some(0);
+    }
+    let ratio = power_norm / (norm * ELL_13) / f64::EPSILON * 2.0;
+    let mut bound = 1.0;
+    (0..64).find(|_| {
+        let reached = ratio <= bound;
+        bound *= (1u64 << 26) as f64;
+        reached
+    })
+}
