@@ -348,6 +348,8 @@ impl Model for VehicleCargo {
                 ));
             }
         }
+        // VEHICLECARGO_KERNEL set to a path this CPU cannot run (the widest it can runs instead).
+        warnings.extend(crate::model::kernels::complaint().map(str::to_owned));
         warnings
     }
 }
