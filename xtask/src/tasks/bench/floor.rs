@@ -1,5 +1,6 @@
 //! The in-process references a C-ABI step is measured against: the floor (the bare arithmetic of
-//! an exact step, x ← Φ·x + Γ·q, in two plain-Rust forms) and the model's own Rust step. The
+//! an exact step, x ← Φ·x + Γ·q, in two plain-Rust forms, the faster also compiled for the
+//! widest vectors of the CPU: the native floor) and the model's own Rust step. The
 //! floor has the model's shape: the truck's 32 states, which nothing else feeds, then the 8 of
 //! its seat's Wk weighting, which read every state; so the least work is the truck's rows over
 //! the truck's columns and the weighting's rows over all of them.
@@ -40,8 +41,8 @@ impl FloorModel {
 
 /// x ← Φ·x + Γ·q as a sum of columns scaled by the state (vectorises without reassociation):
 /// the truck's columns over every row, the weighting's over its own rows.
-#[inline(never)]
-pub(super) fn floor_by_columns(m: &FloorModel, x: &[f64; N], q: &[f64; 4]) -> [f64; N] {
+#[inline(always)]
+fn by_columns(m: &FloorModel, x: &[f64; N], q: &[f64; 4]) -> [f64; N] {
     let mut y = [0.0; N];
     for (column, &xj) in m.phi_columns[..TRUCK].iter().zip(x) {
         for (yi, a) in y.iter_mut().zip(column) {
@@ -62,6 +63,42 @@ pub(super) fn floor_by_columns(m: &FloorModel, x: &[f64; N], q: &[f64; 4]) -> [f
         }
     }
     y
+}
+
+/// The floor by columns compiled for baseline x86-64 (as the FMU's own code is).
+#[inline(never)]
+pub(super) fn floor_by_columns(m: &FloorModel, x: &[f64; N], q: &[f64; 4]) -> [f64; N] {
+    by_columns(m, x, q)
+}
+
+/// The floor by columns compiled for the widest vectors this CPU has (AVX-512 or AVX2; no fused
+/// multiply–add, as in the FMU's kernels): its name and function, None on a baseline CPU.
+pub(super) fn native_floor() -> Option<(&'static str, Kernel)> {
+    #[cfg(target_arch = "x86_64")]
+    {
+        #[target_feature(enable = "avx2")]
+        fn avx2(m: &FloorModel, x: &[f64; N], q: &[f64; 4]) -> [f64; N] {
+            by_columns(m, x, q)
+        }
+        #[target_feature(enable = "avx512f")]
+        fn avx512(m: &FloorModel, x: &[f64; N], q: &[f64; 4]) -> [f64; N] {
+            by_columns(m, x, q)
+        }
+        // SAFETY (both): handed out only after the CPU was seen to have the features.
+        fn on_avx2(m: &FloorModel, x: &[f64; N], q: &[f64; 4]) -> [f64; N] {
+            unsafe { avx2(m, x, q) }
+        }
+        fn on_avx512(m: &FloorModel, x: &[f64; N], q: &[f64; 4]) -> [f64; N] {
+            unsafe { avx512(m, x, q) }
+        }
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            return Some(("avx512", on_avx512));
+        }
+        if std::arch::is_x86_feature_detected!("avx2") {
+            return Some(("avx2", on_avx2));
+        }
+    }
+    None
 }
 
 /// x ← Φ·x + Γ·q as one dot product per row: the truck's rows over the truck's columns.
@@ -87,7 +124,10 @@ pub(super) fn floor_by_rows(m: &FloorModel, x: &[f64; N], q: &[f64; 4]) -> [f64;
     })
 }
 
-pub(super) fn floor<'a>(road: &'a [[f64; 4]], kernel: fn(&FloorModel, &[f64; N], &[f64; 4]) -> [f64; N]) -> Batch<'a> {
+/// One form of the floor.
+pub(super) type Kernel = fn(&FloorModel, &[f64; N], &[f64; 4]) -> [f64; N];
+
+pub(super) fn floor(road: &[[f64; 4]], kernel: Kernel) -> Batch<'_> {
     let model = FloorModel::new();
     let mut x = [0.0; N];
     let mut k = 0usize;

@@ -6,7 +6,8 @@ use std::fs;
 use super::fmpy::Fmpy;
 use super::memory::Memory;
 use super::sampling::{median, ratio, Timing};
-use super::timings::{Timings, C_ABI_STEPS, FLOOR_COLUMNS, FLOOR_ROWS, MODEL, NEW_RF, NEW_RF_RK4, NEW_STEP_SIZE};
+use super::timings::NEW_STEP_SIZE;
+use super::timings::{Timings, C_ABI_STEPS, FLOOR_COLUMNS, FLOOR_NATIVE, FLOOR_ROWS, MODEL, NEW_RF, NEW_RF_RK4};
 use super::timings::{NEW_VALVE, NONLINEAR_STEPS, SAME_RF, SWITCHED_VALVES};
 
 pub(super) fn table(timings: &Timings, memory: &Memory, fmpy: &Fmpy, repetitions: usize) -> String {
@@ -27,18 +28,31 @@ pub(super) fn table(timings: &Timings, memory: &Memory, fmpy: &Fmpy, repetitions
         "",
     );
     row("floor: the same by row dot products", ns(Timing::of(timings.of(FLOOR_ROWS))), times_floor(FLOOR_ROWS), "");
+    if let (Some(width), Some(native)) = (timings.native, timings.native_floor()) {
+        row(
+            &format!("native floor: the same by columns compiled for this CPU ({width}, no fused multiply–add)"),
+            ns(Timing::of(native)),
+            times_floor(FLOOR_NATIVE),
+            "",
+        );
+    }
     row(
         "the model's step in Rust without the C ABI (exact, air): Simulation::step + output accelerations",
         ns(Timing::of(timings.of(MODEL))),
         times_floor(MODEL),
         "",
     );
+    // Against the native floor where the CPU has one (the goal's), else the baseline's.
+    let times_native = |name: &str| match timings.native_floor() {
+        Some(native) => format!("{}, {:.2}× native floor", times_floor(name), ratio(timings.of(name), native)),
+        None => times_floor(name),
+    };
     for (i, (name, _, _)) in C_ABI_STEPS.into_iter().enumerate() {
         row(
             &format!("step through the C ABI: {name}"),
             ns(Timing::of(timings.of(name))),
-            times_floor(name),
-            if i == 0 { "≤ 2× floor (aim 1.5×)" } else { "" },
+            times_native(name),
+            if i == 0 { "≤ 2× native floor (aim 1.5×)" } else { "" },
         );
     }
     let times_step = |name: &str| format!("{:.2}× the plain step", ratio(timings.of(name), exact_air));

@@ -2,7 +2,7 @@
 //! steps per suspension and integrator, and steps that need a new discretization.
 
 use super::c_abi::{new_discretization, running, stepping, Extra, Novelty};
-use super::floor::{floor, floor_by_columns, floor_by_rows, model_step};
+use super::floor::{floor, floor_by_columns, floor_by_rows, model_step, native_floor};
 use super::sampling::{samples, Batch};
 use crate::host::Library;
 use crate::model::Suspension;
@@ -12,10 +12,13 @@ use crate::Result;
 pub(super) struct Timings {
     names: Vec<&'static str>,
     samples: Vec<Vec<f64>>,
+    /// The vector width of the native floor, when this CPU has a wider one than the baseline.
+    pub(super) native: Option<&'static str>,
 }
 
 pub(super) const FLOOR_COLUMNS: &str = "floor by columns";
 pub(super) const FLOOR_ROWS: &str = "floor by rows";
+pub(super) const FLOOR_NATIVE: &str = "floor by columns, native";
 pub(super) const MODEL: &str = "model in Rust";
 pub(super) const NEW_STEP_SIZE: &str = "new step size";
 pub(super) const NEW_RF: &str = "new RF";
@@ -41,6 +44,10 @@ impl Timings {
             (FLOOR_ROWS, floor(road, floor_by_rows)),
             (MODEL, model_step(road)?),
         ];
+        let native = native_floor();
+        if let Some((_, kernel)) = native {
+            batches.push((FLOOR_NATIVE, floor(road, kernel)));
+        }
         let plain = C_ABI_STEPS.map(|(name, suspension, integrator)| (name, suspension, integrator, Extra::Nothing));
         let ports = [
             (SAME_RF, Suspension::Air, 1, Extra::SameRf),
@@ -67,7 +74,7 @@ impl Timings {
             batches.push((name, new_discretization(fmu, road, novelty)));
         }
         let (names, mut batches): (Vec<_>, Vec<_>) = batches.into_iter().unzip();
-        Ok(Timings { names, samples: samples(&mut batches, repetitions)? })
+        Ok(Timings { names, samples: samples(&mut batches, repetitions)?, native: native.map(|(name, _)| name) })
     }
 
     pub(super) fn of(&self, name: &str) -> &[f64] {
@@ -78,5 +85,10 @@ impl Timings {
     /// The floor of each repetition: the faster of the two plain forms.
     pub(super) fn floor(&self) -> Vec<f64> {
         self.of(FLOOR_COLUMNS).iter().zip(self.of(FLOOR_ROWS)).map(|(a, b)| a.min(*b)).collect()
+    }
+
+    /// The native floor of each repetition, when there is one.
+    pub(super) fn native_floor(&self) -> Option<&[f64]> {
+        self.native.map(|_| self.of(FLOOR_NATIVE))
     }
 }
