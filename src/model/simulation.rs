@@ -98,7 +98,11 @@ impl Simulation {
     /// The state space of a parameter set and an orifice setting the chosen integrator can run.
     fn model(params: &Params, valves: Valves) -> Result<Arc<StateSpace>, ParamError> {
         params.validate()?;
-        let ss = StateSpace::new(params, valves);
+        Self::runnable(params, StateSpace::new(params, valves))
+    }
+
+    /// `ss`, if the chosen integrator can run it.
+    fn runnable(params: &Params, ss: StateSpace) -> Result<Arc<StateSpace>, ParamError> {
         if params.integrator == Integrator::Rk4 {
             rk4::check_stability(&ss, params.rk4_step)?;
         }
@@ -123,7 +127,14 @@ impl Simulation {
         let ss = match self.spaces.iter().position(|(s, _)| *s == setting) {
             Some(i) => self.spaces[i].1.clone(),
             None => {
-                let ss = Self::model(params, valves)?;
+                // A new RF or opening alone changes the orifice terms of the current model.
+                let only_orifices = Params { rf: self.params.rf, ..params.clone() } == self.params;
+                let ss = match only_orifices {
+                    true => {
+                        params.validate().and_then(|_| Self::runnable(params, self.ss.with_orifices(params, valves)))
+                    }
+                    false => Self::model(params, valves),
+                }?;
                 if self.spaces.len() == CACHED_SETTINGS {
                     self.spaces.remove(0);
                 }

@@ -165,18 +165,14 @@ impl StateSpace {
         a.view_mut((N, N), (N, N)).copy_from(&(-Matrix14::from_diagonal(&minv) * c));
         if let Some(air) = air {
             for (j, &i) in AIR_CORNERS.iter().enumerate() {
-                let (p1, p2) = (pressure_state(j), pressure_state(j) + 1);
+                let p1 = pressure_state(j);
                 let g = &geometry[i];
                 // Two springs per side push the corner up and the wheel down: −g·2·A0·p1.
                 for r in 0..N {
                     a[(N + r, p1)] = -minv[r] * g[r] * 2.0 * air.a0 * PRESSURE_UNIT;
                     a[(p1, N + r)] = air.c_h / PRESSURE_UNIT * g[r];
                 }
-                let (c_1, c_2) = (valves[j] * air.c_1, valves[j] * air.c_2);
-                a[(p1, p1)] = -c_1;
-                a[(p1, p2)] = c_1;
-                a[(p2, p1)] = c_2;
-                a[(p2, p2)] = -c_2;
+                set_orifice(&mut a, &air, j, valves[j]);
             }
         }
         // The weighting, driven by the seat's acceleration: a row of A with no term in q or q̇
@@ -218,6 +214,20 @@ impl StateSpace {
             wk_output,
             sprung,
         }
+    }
+
+    /// This model with the orifice resistance of `p` and the openings `valves`, the rest of `p`
+    /// being this model's: a copy with the orifice terms of the pneumatic rows changed, the only
+    /// entries RF and the valves enter (the bits [`StateSpace::new`] gives).
+    pub fn with_orifices(&self, p: &Params, valves: Valves) -> StateSpace {
+        let mut ss = self.clone();
+        if let Some(air) = self.air.map(|_| AirSpring::new(p)) {
+            for (j, &opening) in valves.iter().enumerate() {
+                set_orifice(&mut ss.a, &air, j, opening);
+            }
+            ss.air = Some(air);
+        }
+        ss
     }
 
     /// K_static: the coordinates' stiffness with the suspension springs at their static rates
@@ -389,6 +399,17 @@ impl WeightingStep {
         let new = self.phi * old + self.gamma0 * a0 + self.gamma1 * ((a1 - a0) / dt);
         w.copy_from_slice(new.as_slice());
     }
+}
+
+/// The orifice terms of air side j (0 rear-left, 1 rear-right) at an opening: the flow
+/// opening·(p1 − p2)/RF leaves the main chamber and fills the auxiliary one.
+fn set_orifice(a: &mut DMatrix<f64>, air: &AirSpring, j: usize, opening: f64) {
+    let (p1, p2) = (pressure_state(j), pressure_state(j) + 1);
+    let (c_1, c_2) = (opening * air.c_1, opening * air.c_2);
+    a[(p1, p1)] = -c_1;
+    a[(p1, p2)] = c_1;
+    a[(p2, p1)] = c_2;
+    a[(p2, p2)] = -c_2;
 }
 
 /// Whether every input (or rate) is zero, so that its column terms can be skipped.

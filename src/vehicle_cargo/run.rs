@@ -246,6 +246,10 @@ impl Run {
     /// value it already has changes nothing.
     #[inline(never)]
     fn retune(&mut self, vr: u32, value: f64) -> ModelResult<()> {
+        // The value it has (a controller writing its output every step): no copy to compare.
+        if real_value(self.sim.params(), vr) == Some(value) {
+            return Ok(());
+        }
         let mut params = self.sim.params().clone();
         let slot = real_parameter(&mut params, vr).ok_or_else(|| format!("value reference {vr} is not a parameter"))?;
         *slot = value;

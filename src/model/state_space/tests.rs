@@ -175,3 +175,17 @@ fn a_road_velocity_is_its_elevation_equivalent() {
     );
     assert_ne!(ss.elevation_equivalent(&v), Inputs::zeros());
 }
+
+/// A new RF or opening patched into a copy is the model built for it, bit for bit.
+#[test]
+fn a_model_with_other_orifices_is_the_one_built_for_them() {
+    for rear in [Suspension::Air, Suspension::Leaf] {
+        let p = Params { rear_suspension: rear, ..Params::default() };
+        let ss = StateSpace::new(&p, OPEN);
+        for (rf, valves) in [(2e6, OPEN), (0.7e6, [0.0, 0.35]), (p.rf, [1.0, 0.5])] {
+            let q = Params { rf, ..p.clone() };
+            let (patched, built) = (ss.with_orifices(&q, valves), StateSpace::new(&q, valves));
+            assert_eq!(format!("{patched:?}"), format!("{built:?}"), "{rear:?} RF {rf} {valves:?}");
+        }
+    }
+}
