@@ -103,20 +103,6 @@ fn tile<const R: usize, const C: usize>(
     }
 }
 
-/// v ← Σᵢ vᵢ·(column i of `m`) for a square `D`×`D` matrix: the sums in registers, D of them
-/// (the same sums as [`gemm`] with one column, without its chain through one register).
-#[inline(always)]
-pub fn matvec<const D: usize>(m: &[f64], v: &mut [f64]) {
-    let mut sums = [-0.0f64; D];
-    for (column, &vi) in m.chunks_exact(D).zip(v.iter()) {
-        let column: &[f64; D] = column.try_into().expect("D rows");
-        for (s, a) in sums.iter_mut().zip(column) {
-            *s += a * vi;
-        }
-    }
-    v.copy_from_slice(&sums);
-}
-
 /// An LU factorization with partial pivoting of a square block, in place (L's unit diagonal
 /// implied); the row swaps are in `pivots`. False when a pivot is zero (or not finite).
 #[inline(always)]

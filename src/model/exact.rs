@@ -44,24 +44,26 @@ impl ExactStep {
         if !scaled.is_finite() || scaled > MAX_SCALED_NORM {
             return None;
         }
-        // h·M in the exponential's order: the truck's states, the inputs (q, then its slope),
-        // the weighting's states.
+        // h·M in the exponential's order: the truck's states (T), the inputs (U: q, then its
+        // slope), the weighting's states (W); a column of [A Bq Bq̇] is T's rows, then W's.
         let d = n + 8;
-        let place = |i: usize| {
-            if i < truck {
-                i
-            } else if i < n {
-                i + 8
+        let place = |j: usize| {
+            if j < truck {
+                j
+            } else if j < n {
+                j + 8
             } else {
-                i - WEIGHTING_STATES
+                j - WEIGHTING_STATES
             }
         };
         let mut m = vec![0.0; d * d];
-        for (source, first) in [(&ss.a, 0), (&ss.bq, n), (&ss.bqd, n + 4)] {
-            for (j, column) in source.column_iter().enumerate() {
-                let col = place(first + j);
-                for (i, &v) in column.iter().enumerate() {
-                    m[place(i) + col * d] = h * v;
+        let sources = [&ss.a, &ss.bq, &ss.bqd].into_iter().flat_map(|s| s.as_slice().chunks_exact(n));
+        for (j, source) in sources.enumerate() {
+            let (top, inputs_and_weighting) = m[place(j) * d..][..d].split_at_mut(truck);
+            let (truck_rows, weighting_rows) = source.split_at(truck);
+            for (to, from) in [(top, truck_rows), (&mut inputs_and_weighting[8..], weighting_rows)] {
+                for (v, a) in to.iter_mut().zip(from) {
+                    *v = h * a;
                 }
             }
         }
@@ -69,7 +71,12 @@ impl ExactStep {
             m[place(n + i) + place(n + 4 + i) * d] = h;
         }
         let e = expm::exponential(kernel, &m, truck)?;
-        let columns = DMatrix::from_fn(n, d, |i, j| e[place(i) + place(j) * d]);
+        let mut columns = DMatrix::zeros(n, d);
+        for (j, column) in columns.as_mut_slice().chunks_exact_mut(n).enumerate() {
+            let source = &e[place(j) * d..][..d];
+            column[..truck].copy_from_slice(&source[..truck]);
+            column[truck..].copy_from_slice(&source[truck + 8..]);
+        }
         columns.iter().all(|v| v.is_finite()).then_some(ExactStep { h, truck, columns, kernel })
     }
 

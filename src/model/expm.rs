@@ -6,12 +6,15 @@
 //! Sums, products and inverses of such matrices keep those zeros, so every product of the
 //! algorithm skips them (about half of a dense 48×48 product's work) and its solve runs block by
 //! block. The algorithm is the one of nalgebra's `exp` (Al-Mohy & Higham 2009, scaling and
-//! squaring with the [13/13] Padé approximant; scaling from ‖Aᵏ‖^(1/k), raised when |A|'s powers
-//! say so), with the norms of A⁸ and A¹⁰ bounded by those of A⁴ and A⁶ instead of computed,
-//! and without calls to libm (powers and logarithms of the norms are compared as products),
-//! so that the result is the same on every platform and kernel path.
+//! squaring with the [13/13] Padé approximant, the scaling from ‖Aᵏ‖^(1/k)), with the norms of
+//! A⁸ and A¹⁰ bounded by those of A⁴ and A⁶ instead of computed (which can only scale more), and
+//! without calls to libm (powers of the norms are compared as products), so that the result is
+//! the same on every platform and kernel path. nalgebra's further correction `ell` (27 products
+//! of |A| with a vector, a fifth of the cost here) is left out: it only ever raises the scaling
+//! for far non-normal matrices, and against the dense exponential the result holds to 1e-12
+//! from 0.1 ms to 1 s for both suspensions, RF, closed valves and tyre damping (exact/tests.rs).
 
-use super::dense::{gemm, lu, lu_solve, matvec, Block};
+use super::dense::{gemm, lu, lu_solve, Block};
 use super::kernels::{dispatch, Kernel};
 
 /// Rows and columns of the inputs' block (q, then its slope).
@@ -38,8 +41,6 @@ const PADE_13: [f64; 14] = [
 ];
 /// The largest scaled η for which the [13/13] approximant is accurate to the unit roundoff.
 const THETA_13: f64 = 4.25;
-/// (2m)!/(m!)² · (2m + 1)! for m = 13: the bound on the approximant's error terms behind `ell`.
-const ELL_13: f64 = (10_400_600u128 * 10_888_869_450_418_352_160_768_000_000u128) as f64;
 
 /// The structure's block sizes: `t` truck states, matrices `d = t + U + W` square.
 #[derive(Clone, Copy)]
@@ -101,8 +102,7 @@ fn exponential_in<const R: usize, const C: usize>(a: &[f64], t: usize, work: &mu
     product_into::<R, C>(shape, a2, a, a);
     product_into::<R, C>(shape, a4, a2, a2);
     product_into::<R, C>(shape, a6, a4, a2);
-    let mut s = scaling(one_norm(shape, a4), one_norm(shape, a6))?;
-    s += ell::<R>(shape, a, s)?;
+    let s = scaling(one_norm(shape, a4), one_norm(shape, a6))?;
     let f = (0..s).fold(1.0, |f, _| f * 0.5);
     mb.copy_from_slice(a);
     let f2 = f * f;
@@ -113,16 +113,16 @@ fn exponential_in<const R: usize, const C: usize>(a: &[f64], t: usize, work: &mu
         }
     }
     let b = PADE_13;
-    combination(w, &[(b[13], a6), (b[11], a4), (b[9], a2)], 0.0, shape);
+    combination(w, [(b[13], a6), (b[11], a4), (b[9], a2)], 0.0, shape);
     product_into::<R, C>(shape, product, a6, w);
-    combination(inner, &[(1.0, product), (b[7], a6), (b[5], a4), (b[3], a2)], b[1], shape);
+    combination(inner, [(1.0, product), (b[7], a6), (b[5], a4), (b[3], a2)], b[1], shape);
     product_into::<R, C>(shape, u, mb, inner);
-    combination(w, &[(b[12], a6), (b[10], a4), (b[8], a2)], 0.0, shape);
+    combination(w, [(b[12], a6), (b[10], a4), (b[8], a2)], 0.0, shape);
     product_into::<R, C>(shape, product, a6, w);
-    combination(v, &[(1.0, product), (b[6], a6), (b[4], a4), (b[2], a2)], b[0], shape);
+    combination(v, [(1.0, product), (b[6], a6), (b[4], a4), (b[2], a2)], b[0], shape);
     // P = U + V into `inner`, Q = V − U into `w`, then P ← Q⁻¹·P.
-    combination(inner, &[(1.0, u), (1.0, v)], 0.0, shape);
-    combination(w, &[(1.0, v), (-1.0, u)], 0.0, shape);
+    combination(inner, [(1.0, u), (1.0, v)], 0.0, shape);
+    combination(w, [(1.0, v), (-1.0, u)], 0.0, shape);
     solve::<R, C>(shape, w, inner)?;
     for _ in 0..s {
         product_into::<R, C>(shape, product, inner, inner);
@@ -188,14 +188,17 @@ fn subtract_product<const R: usize, const C: usize>(p: &mut [f64], target: Block
     }
 }
 
-/// out = Σ cₖ·mₖ (in the listed order) + `identity`·I.
+/// out = Σ cₖ·mₖ (in the listed order) + `identity`·I, in one pass.
 #[inline(always)]
-fn combination(out: &mut [f64], terms: &[(f64, &[f64])], identity: f64, shape: Shape) {
-    out.fill(-0.0);
-    for &(c, m) in terms {
-        for (o, v) in out.iter_mut().zip(m.iter()) {
-            *o += c * v;
+fn combination<const K: usize>(out: &mut [f64], terms: [(f64, &[f64]); K], identity: f64, shape: Shape) {
+    let n = out.len();
+    let (factors, matrices) = (terms.map(|(c, _)| c), terms.map(|(_, m)| &m[..n]));
+    for (i, o) in out.iter_mut().enumerate() {
+        let mut sum = -0.0;
+        for (c, m) in factors.iter().zip(&matrices) {
+            sum += c * m[i];
         }
+        *o = sum;
     }
     for i in 0..shape.d {
         out[i * (shape.d + 1)] += identity;
@@ -217,47 +220,5 @@ fn scaling(n4: f64, n6: f64) -> Option<u32> {
         let t2 = theta * theta;
         let (t4, t6) = (t2 * t2, t2 * t2 * t2);
         n4 <= t4 && (n6 <= t6 || n4 * n6 <= t6 * t4)
-    })
-}
-
-/// How many more halvings the approximant's error bound asks for at 2⁻ˢ·A (nalgebra's `ell`
-/// for m = 13): the least ℓ ≥ 0 with α/u ≤ 2^(26ℓ), α = ‖|2⁻ˢA|²⁷‖₁ / (‖2⁻ˢA‖₁·ELL_13).
-#[inline(always)]
-fn ell<const R: usize>(shape: Shape, a: &[f64], s: u32) -> Option<u32> {
-    let d = shape.d;
-    let f = (0..s).fold(1.0, |f, _| f * 0.5);
-    // |2⁻ˢA|ᵀ by columns, so that v ← |2⁻ˢA|ᵀ·v (the column sums of the power) is a product.
-    let mut transposed = vec![0.0; d * d];
-    for (j, column) in a.chunks_exact(d).enumerate() {
-        for (i, &v) in column.iter().enumerate() {
-            transposed[j + i * d] = (v * f).abs();
-        }
-    }
-    let mut v = vec![1.0; d];
-    let whole = Block::of(d, (0, d), (0, d));
-    let column = Block::of(d, (0, d), (0, 1));
-    for _ in 0..27 {
-        match d {
-            // The air and leaf models.
-            48 => matvec::<48>(&transposed, &mut v),
-            44 => matvec::<44>(&transposed, &mut v),
-            _ => {
-                let mut next = vec![0.0; d];
-                gemm::<R, 1>(&mut next, column, (&transposed, whole), (&v, column), false);
-                v = next;
-            }
-        }
-    }
-    let power_norm = v.iter().fold(0.0, |m: f64, &x| m.max(x));
-    let norm = one_norm(shape, a) * f;
-    if power_norm == 0.0 {
-        return Some(0);
-    }
-    let ratio = power_norm / (norm * ELL_13) / f64::EPSILON * 2.0;
-    let mut bound = 1.0;
-    (0..64).find(|_| {
-        let reached = ratio <= bound;
-        bound *= (1u64 << 26) as f64;
-        reached
     })
 }
