@@ -95,20 +95,6 @@ impl Simulation {
         }
     }
 
-    /// The state space of a parameter set and an orifice setting the chosen integrator can run.
-    fn model(params: &Params, valves: Valves) -> Result<Arc<StateSpace>, ParamError> {
-        params.validate()?;
-        Self::runnable(params, StateSpace::new(params, valves))
-    }
-
-    /// `ss`, if the chosen integrator can run it.
-    fn runnable(params: &Params, ss: StateSpace) -> Result<Arc<StateSpace>, ParamError> {
-        if params.integrator == Integrator::Rk4 {
-            rk4::check_stability(&ss, params.rk4_step)?;
-        }
-        Ok(Arc::new(ss))
-    }
-
     fn nonlinear(params: &Params) -> Result<Option<Arc<Nonlinear>>, ParamError> {
         match params.model_type {
             ModelType::Nonlinear => Ok(Some(Arc::new(Nonlinear::new(params)?))),
@@ -129,12 +115,10 @@ impl Simulation {
             None => {
                 // A new RF or opening alone changes the orifice terms of the current model.
                 let only_orifices = Params { rf: self.params.rf, ..params.clone() } == self.params;
-                let ss = match only_orifices {
-                    true => {
-                        params.validate().and_then(|_| Self::runnable(params, self.ss.with_orifices(params, valves)))
-                    }
-                    false => Self::model(params, valves),
-                }?;
+                let ss = Self::model(params, || match only_orifices {
+                    true => self.ss.with_orifices(params, valves),
+                    false => StateSpace::new(params, valves),
+                })?;
                 if self.spaces.len() == CACHED_SETTINGS {
                     self.spaces.remove(0);
                 }

@@ -3,18 +3,30 @@
 
 use crate::model::dof::N;
 use crate::model::nonlinear::Nonlinear;
-use crate::model::params::{ParamError, Params};
+use crate::model::params::{Integrator, ParamError, Params};
 use crate::model::state_space::{Inputs, StateSpace, OPEN};
 use std::fmt;
 
 use super::Simulation;
 use crate::model::refusal::Refusal;
+use crate::model::rk4;
 use nalgebra::DVector;
+use std::sync::Arc;
 
 impl Simulation {
+    /// The state space `build` makes for a parameter set, if valid and the integrator can run it.
+    pub(super) fn model(params: &Params, build: impl FnOnce() -> StateSpace) -> Result<Arc<StateSpace>, ParamError> {
+        params.validate()?;
+        let ss = build();
+        if params.integrator == Integrator::Rk4 {
+            rk4::check_stability(&ss, params.rk4_step)?;
+        }
+        Ok(Arc::new(ss))
+    }
+
     /// Starts at static equilibrium for the road elevations q, with both orifices open.
     pub fn at_equilibrium(params: Params, q: &Inputs) -> Result<Self, StartError> {
-        let ss = Self::model(&params, OPEN)?;
+        let ss = Self::model(&params, || StateSpace::new(&params, OPEN))?;
         let nonlinear = Self::nonlinear(&params)?;
         let linear = ss.equilibrium(q).ok_or_else(|| ParamError {
             name: "nu",
@@ -38,7 +50,7 @@ impl Simulation {
     /// restores, without solving for an equilibrium it would throw away. `describe` words a
     /// refused parameter.
     pub fn resume(params: Params, x: &[f64], describe: impl Fn(ParamError) -> String) -> Result<Self, String> {
-        let ss = Self::model(&params, OPEN).map_err(&describe)?;
+        let ss = Self::model(&params, || StateSpace::new(&params, OPEN)).map_err(&describe)?;
         let nonlinear = Self::nonlinear(&params).map_err(&describe)?;
         let n = nonlinear.as_ref().map_or(ss.states(), |model| model.states());
         let mut sim = Self::with(params, ss, nonlinear, DVector::zeros(n));
