@@ -31,6 +31,7 @@ impl Kernel {
         available(width).then_some(Kernel(width))
     }
 
+    #[cfg(target_arch = "x86_64")]
     pub(crate) fn width(self) -> Width {
         self.0
     }

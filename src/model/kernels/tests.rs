@@ -27,7 +27,7 @@ fn an_unknown_or_unavailable_path_is_refused_by_name() {
     for (width, name) in WIDTHS {
         let (kernel, complaint) = choose(Some(name));
         match available(width) {
-            true => assert_eq!((kernel.width(), complaint), (width, None)),
+            true => assert_eq!((kernel.name(), complaint), (name, None)),
             false => {
                 assert_eq!(kernel, Kernel::widest());
                 assert!(complaint.expect("a complaint").contains("lacks its instructions"), "{name}");

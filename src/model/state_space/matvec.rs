@@ -80,6 +80,7 @@ fn in_halves(out: &mut [f64], parts: &[(&[f64], &[f64])], truck: usize) {
     }
 }
 
+#[cfg(target_arch = "x86_64")]
 #[inline(always)]
 fn whole(out: &mut [f64], parts: &[(&[f64], &[f64])], truck: usize) {
     match truck {
