@@ -95,16 +95,6 @@ impl Simulation {
         }
     }
 
-    /// The state space of a parameter set and an orifice setting the chosen integrator can run.
-    fn model(params: &Params, valves: Valves) -> Result<Arc<StateSpace>, ParamError> {
-        params.validate()?;
-        let ss = StateSpace::new(params, valves);
-        if params.integrator == Integrator::Rk4 {
-            rk4::check_stability(&ss, params.rk4_step)?;
-        }
-        Ok(Arc::new(ss))
-    }
-
     fn nonlinear(params: &Params) -> Result<Option<Arc<Nonlinear>>, ParamError> {
         match params.model_type {
             ModelType::Nonlinear => Ok(Some(Arc::new(Nonlinear::new(params)?))),
@@ -123,7 +113,12 @@ impl Simulation {
         let ss = match self.spaces.iter().position(|(s, _)| *s == setting) {
             Some(i) => self.spaces[i].1.clone(),
             None => {
-                let ss = Self::model(params, valves)?;
+                // A new RF or opening alone changes the orifice terms of the current model.
+                let only_orifices = Params { rf: self.params.rf, ..params.clone() } == self.params;
+                let ss = Self::model(params, || match only_orifices {
+                    true => self.ss.with_orifices(params, valves),
+                    false => StateSpace::new(params, valves),
+                })?;
                 if self.spaces.len() == CACHED_SETTINGS {
                     self.spaces.remove(0);
                 }

@@ -204,6 +204,10 @@ impl Values for VehicleCargo {
             self.drive.road_velocities[i] = value;
         } else if let Some(j) = valve_index(vr) {
             self.drive.valves[j] = value;
+        } else if real_value(self.params(), vr) == Some(value) {
+            // The value it has (a controller writing its output every step): nothing changes,
+            // so no copy of the parameters to retune.
+            return Ok(());
         } else {
             return self.set_parameter(|params| {
                 *real_parameter(params, vr).ok_or_else(|| format!("value reference {vr} is not a parameter"))? = value;
@@ -308,6 +312,8 @@ impl Model for VehicleCargo {
                 ));
             }
         }
+        // VEHICLECARGO_KERNEL set to a path this CPU cannot run (the widest it can runs instead).
+        warnings.extend(crate::model::kernels::complaint().map(str::to_owned));
         warnings
     }
 
