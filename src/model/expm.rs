@@ -64,22 +64,19 @@ impl Shape {
     }
 }
 
-/// The matrices of one exponential, kept per thread: allocating them anew for each (a few
-/// hundred KiB) costs more than the arithmetic, as the allocator returns them to the system
-/// and takes them back page by page.
+/// The matrices of one exponential, allocated for it: a buffer kept per thread would need a
+/// thread-local destructor, and glibc keeps a library that registered one loaded after
+/// dlclose (xtask/tests/hardening/cycles.rs); allocating them costs no more (a new step size
+/// 51–52 µs either way, measured in process).
 #[derive(Default)]
 struct Work([Vec<f64>; 9]);
-
-thread_local! {
-    static WORK: std::cell::RefCell<Work> = std::cell::RefCell::new(Work::default());
-}
 
 /// exp(m) for a matrix `m` of `t` truck states (column-major, (T, U, W) order, zero in the
 /// blocks the structure has zero); None when a solve meets a singular block or the scaling
 /// would not end.
 pub fn exponential(kernel: Kernel, m: &[f64], t: usize) -> Option<Vec<f64>> {
     assert_eq!(m.len(), Shape::new(t).d.pow(2), "a square matrix of the structure");
-    WORK.with(|work| exponential_for(kernel, m, t, &mut work.borrow_mut()))
+    exponential_for(kernel, m, t, &mut Work::default())
 }
 
 dispatch! {
