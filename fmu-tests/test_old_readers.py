@@ -1,8 +1,8 @@
 """The archives in readers older or other than the harness's fmpy: fmpy 0.3.20 (the one cofmupy
 pins, in a venv of its own with cofmupy: requirements-fmpy-0.3.20.txt) reads and simulates each
 FMI 3.0 archive as fmpy 0.3.32 does; Ecos's command line (the `ecos` program ecospy's wheel
-ships) simulates each as fmpy does, to the six decimals of its CSV; cofmupy's master runs the
-three FMI 2.0 archives as one system.
+ships) simulates each of the six archives as fmpy does, to the six decimals of its CSV;
+cofmupy's master runs the three FMI 2.0 archives as one system.
 
 Ecos prints `Function "fmi3GetVersion" is not provided by this FMU.` for every FMI 3.0 archive:
 it asks the version while it reads the model description, before fmi4c has loaded the binary
@@ -19,7 +19,7 @@ import fmpy
 import numpy as np
 import pytest
 
-from archives import archive_path
+from archives import archive_path, each_archive
 from conftest import DEFAULT_FMU
 from studies import road_system, signals
 from test_valve_controller import table as sensor_table
@@ -110,9 +110,9 @@ def ecos_csv(path):
     return {n: data[:, i] for i, n in enumerate(names)}
 
 
-@pytest.mark.parametrize("name", ("VehicleCargo", "RoadProfile", "ValveController"))
-def test_ecos_command_line_simulates_the_fmi3_archive_as_fmpy(name, ecos_cli, tmp_path):
-    fmu = archive_path(name, "3.0")
+@each_archive
+def test_ecos_command_line_simulates_each_archive_as_fmpy(name, standard, ecos_cli, tmp_path):
+    fmu = archive_path(name, standard)
     done = subprocess.run([str(ecos_cli), "simulate", "--path", fmu, "--stepSize", str(H), "--stopTime", "1",
                            "--noParallel"], cwd=tmp_path, capture_output=True, text=True, timeout=300)
     output = done.stdout + done.stderr
