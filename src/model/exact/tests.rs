@@ -16,8 +16,9 @@ fn reference(ss: &StateSpace, h: f64) -> DMatrix<f64> {
 }
 
 /// Every block of [Φ Γ0 Γ1] within a few units of rounding of its largest entry, for step sizes
-/// from 0.1 ms to 1 s (no scaling to 8 halvings), both suspensions, RF, closed and half-open
-/// valves, and tyre damping (Γ's slope columns).
+/// from 0.01 ms to 1 s (at the paper's parameters every Padé degree: [3/3] at 0.01 ms, [5/5],
+/// [7/7], [9/9] at 2.5 ms, [13/13] with 1 to 8 halvings), both suspensions, RF, closed and
+/// half-open valves, and tyre damping (Γ's slope columns).
 #[test]
 fn the_structured_exponential_equals_the_dense_one() {
     let cases = [
@@ -28,7 +29,7 @@ fn the_structured_exponential_equals_the_dense_one() {
     for (p, valves) in cases {
         let ss = StateSpace::new(&p, valves);
         let n = ss.states();
-        for h in [1e-4, 0.0025, 0.01, 0.1, 1.0] {
+        for h in [1e-5, 1e-4, 1e-3, 0.0025, 0.01, 0.1, 1.0] {
             let expected = reference(&ss, h);
             for kernel in Kernel::available() {
                 let step = ExactStep::with_kernel(&ss, h, kernel).unwrap();
