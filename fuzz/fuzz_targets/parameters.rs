@@ -142,17 +142,17 @@ fuzz_target!(|input: Input| {
             // Taken: OK, or the warning that the run left the model's range (docs/validity.md).
             let left_its_range = s == Status::Warning && log.iter().any(|m| m.contains("leaves its range"));
             if s != Status::Ok && !left_its_range {
-                // These refusals are right: errors for a parameter set so stiff that the adaptive
-                // integrator would need more than a million steps, or a motion of the nonlinear
-                // mode that a large rk4_step (stable at rest) cannot follow; a discard (the state
-                // as before the step) for a motion that leaves the gas laws' validity. The linear
-                // exact and rk4 runs have none of them.
-                let errors = ["the adaptive integrator", "rk4 at rk4_step"];
+                // These refusals are right: an error for a motion of the nonlinear mode that a
+                // large rk4_step (stable at rest) cannot follow; a discard (the state as before
+                // the step, a shorter one may do) for a motion that leaves the gas laws'
+                // validity, or a parameter set so stiff that the adaptive integrator would need
+                // more than a million steps. The linear exact and rk4 runs have none of them.
+                let errors = ["rk4 at rk4_step"];
                 let discards = ["the air spring", "an air-spring pressure", "an end stop"];
                 let said = |reasons: &[&str]| log.iter().any(|m| reasons.iter().any(|r| m.contains(r)));
                 let expected = match s {
-                    Status::Error => said(&errors) && (integrator == 3 || model == 2),
-                    Status::Discard => said(&discards),
+                    Status::Error => said(&errors) && model == 2,
+                    Status::Discard => said(&discards) || (said(&["the adaptive integrator"]) && integrator == 3),
                     _ => false,
                 };
                 assert!(expected, "step {k} of {h}: {s:?}, {log:?}");

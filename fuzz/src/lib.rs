@@ -121,21 +121,32 @@ pub fn status(raw: c_int, what: &str) -> Status {
     }
 }
 
-/// Checks every message `log` holds and forgets them; returns how many were errors. Each must
+/// Checks every message `log` holds and forgets them; returns how many were refusals (errors,
+/// and discards or warnings when `discarded`: a Discard is logged as either). Each must
 /// have a text and name its category; under FMI 2.0 (`instance` given) come with the instance's name and be a
 /// format with each `%` doubled (so a printf-like host prints it verbatim and reads no
 /// argument); a warning or an error must start with the name of the function that failed (of
 /// the standard `prefix`).
 #[track_caller]
 pub fn check_log(log: &Log, prefix: &str, instance: Option<&str>) -> usize {
-    let records = log.records();
-    log.clear();
-    records.iter().map(|r| check_record(r, prefix, instance)).filter(|&error| error).count()
+    refusals_logged(log, prefix, instance, false)
 }
 
-/// One message's checks (see `check_log`); whether it is an error.
+fn refusals_logged(log: &Log, prefix: &str, instance: Option<&str>, discarded: bool) -> usize {
+    use fmu_host::Status as Logged;
+    let records = log.records();
+    log.clear();
+    let refusal = |status| match status {
+        Logged::Error => true,
+        Logged::Discard | Logged::Warning => discarded,
+        _ => false,
+    };
+    records.iter().filter(|r| refusal(check_record(r, prefix, instance))).count()
+}
+
+/// One message's checks (see `check_log`); its status.
 #[track_caller]
-fn check_record(r: &LogRecord, prefix: &str, instance: Option<&str>) -> bool {
+fn check_record(r: &LogRecord, prefix: &str, instance: Option<&str>) -> fmu_host::Status {
     use fmu_host::Status as Logged;
     assert!(!r.category.is_empty() && !r.format.is_empty(), "a message without a category or a text: {r:?}");
     assert!(!r.format.contains(char::REPLACEMENT_CHARACTER), "a log message that is not UTF-8: {r:?}");
@@ -148,14 +159,14 @@ fn check_record(r: &LogRecord, prefix: &str, instance: Option<&str>) -> bool {
             }
         }
     }
-    if matches!(r.status, Logged::Error | Logged::Warning | Logged::Fatal) {
+    if matches!(r.status, Logged::Error | Logged::Discard | Logged::Warning | Logged::Fatal) {
         let (status, text) = (r.status, &r.message);
         assert!(text.starts_with(prefix) && text.contains(": "), "a {status:?} that names no function: {text:?}");
     }
-    r.status == Logged::Error
+    r.status
 }
 
-/// Checks a call's status: a defined one (no Fatal), and an Error with a logged reason unless
+/// Checks a call's status: a defined one (no Fatal), and an Error or Discard with a logged reason unless
 /// the host switched logging off; and every message since the last check (`check_log`).
 #[track_caller]
 pub fn check_status(
@@ -166,9 +177,9 @@ pub fn check_status(
     status: Status,
     what: &str,
 ) -> Status {
-    let errors = check_log(log, prefix, instance);
-    if status == Status::Error && errors_logged {
-        assert!(errors > 0, "{what} returned Error without logging why");
+    let errors = refusals_logged(log, prefix, instance, status == Status::Discard);
+    if matches!(status, Status::Error | Status::Discard) && errors_logged {
+        assert!(errors > 0, "{what} returned {status:?} without logging why");
     }
     assert!(status != Status::Fatal, "{what} returned {status:?}");
     status

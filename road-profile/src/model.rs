@@ -4,7 +4,7 @@
 
 use crate::params::{check_motion, Params, MAX_ADVANCE, OUTPUTS};
 use crate::variables::{vr, GUID, REAL_PARAMETERS, VARIABLES};
-use fmi2::{Model, ModelResult, Outcome, Reader, ValueType, Values, Variable, Writer};
+use fmi2::{Model, ModelError, ModelResult, Outcome, Reader, ValueType, Values, Variable, Writer};
 use road::profile::{ORIGIN, SPACING};
 use road::rng::Rng;
 use road::{Profile, ProfileState, Road};
@@ -226,31 +226,31 @@ impl Model for RoadProfile {
     }
 
     /// The speed is held (or linear) over the step; the distance follows exactly. A step is
-    /// refused, with the state as it was, when the speed would leave its range during it, when
-    /// it would advance the road by more than [`MAX_ADVANCE`], or when the front axle would pass
-    /// the end of the road (`road::MAX_DISTANCE`).
+    /// discarded, with the state as it was, when a shorter one would do: the speed would leave
+    /// its range during it, or it would advance the road by more than [`MAX_ADVANCE`]; refused
+    /// when the front axle would pass the end of the road (`road::MAX_DISTANCE`).
     fn do_step(&mut self, h: f64) -> Outcome<()> {
         let end_speed = self.speed + self.acceleration * h;
         if end_speed < 0.0 {
-            return Err(
-                format!("the speed would become {end_speed} m/s during the step: reversing is not supported").into()
-            );
+            return Err(ModelError::discard(format!(
+                "the speed would become {end_speed} m/s during the step: reversing is not supported (a shorter step keeps it at or above 0)"
+            )));
         }
         let top = VARIABLES[vr::SPEED as usize].max.unwrap_or(f64::MAX);
         if !(..=top).contains(&end_speed) {
-            return Err(format!(
+            return Err(ModelError::discard(format!(
                 "the speed would become {end_speed:?} m/s during the step of {h:?} s (its derivative is {:?} m/s²), beyond its maximum of {top} m/s",
                 self.acceleration
-            ).into());
+            )));
         }
         let advance = self.speed * h + 0.5 * self.acceleration * h * h;
         if !(..=MAX_ADVANCE).contains(&advance) {
             let mean = 0.5 * (self.speed + end_speed);
-            return Err(format!(
+            return Err(ModelError::discard(format!(
                 "a step of {h:?} s at a mean speed of {mean:?} m/s would advance the road by {:?} m, more than the {MAX_ADVANCE} m one step may: take steps of at most {:?} s",
                 mean * h,
                 MAX_ADVANCE / mean
-            ).into());
+            )));
         }
         let (distance, compensation) = self.advanced(advance);
         check_motion(distance, compensation, self.params.wheelbase)?;

@@ -1,6 +1,7 @@
 //! Why the simulation refuses a state or a step: the state is outside the model's domain (no
 //! law of the model holds there, though the states near the last good one are inside, so a
-//! shorter step may do), or anything else.
+//! shorter step may do), a step the integrator could not finish within its limits (a shorter
+//! one may), or anything else.
 
 use std::fmt;
 
@@ -9,6 +10,9 @@ pub enum Refusal {
     /// `states` are the simulation's indices whose values put the state there (a chamber's
     /// pressure, the positions that make a corner's compression), `reason` says which law fails.
     OutsideDomain { states: Vec<usize>, reason: String },
+    /// A step the adaptive integrator gave up on (too many steps, or its step fell to rounding);
+    /// the state is as before it, and a shorter communication step may be completed.
+    Unfinished(String),
     /// A state that does not fit the model, a step the integrator cannot take.
     Other(String),
 }
@@ -24,7 +28,9 @@ impl Refusal {
 impl fmt::Display for Refusal {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            Refusal::OutsideDomain { reason, .. } | Refusal::Other(reason) => f.write_str(reason),
+            Refusal::OutsideDomain { reason, .. } | Refusal::Unfinished(reason) | Refusal::Other(reason) => {
+                f.write_str(reason)
+            }
         }
     }
 }

@@ -265,7 +265,7 @@ impl Simulation {
                 };
                 if let Err(e) = result {
                     self.x.copy_from(&self.scratch);
-                    return Err(Refusal::Other(e));
+                    return Err(Refusal::Unfinished(e));
                 }
             }
             (Integrator::Rk4, _) => {

@@ -297,20 +297,19 @@ impl Motion {
 
     /// A step of the run. The road velocities, held over the step, act as their elevation
     /// equivalents (exact). An input extrapolated by its derivative is linear over the step, so
-    /// it stays in its declared range when its end does; a step that would take it out is
-    /// refused unchanged. A step that would leave the model's domain is discarded with the run
-    /// as it was. The input derivatives hold for this step only.
+    /// it stays in its declared range when its end does; a step that would take it out, leave
+    /// the model's domain or outrun the adaptive integrator's limits is discarded with the run
+    /// as it was (a shorter one may do). The input derivatives hold for this step only.
     pub(super) fn step(&mut self, drive: &mut Drive, h: f64) -> Outcome<()> {
         for (i, &vr) in INPUTS.iter().enumerate() {
             let (v, end) = (&VARIABLES[vr as usize], drive.inputs[i] + drive.slopes[i] * h);
             if v.range_violation(end).is_some() {
-                return Err(format!(
-                    "{} would reach {end:?} m at the end of the step of {h:?} s (its derivative is {:?} m/s), outside {}",
+                return Err(ModelError::discard(format!(
+                    "{} would reach {end:?} m at the end of the step of {h:?} s (its derivative is {:?} m/s), outside {}; the run is as before the step (a shorter one keeps it inside)",
                     v.name,
                     drive.slopes[i],
                     v.expected()
-                )
-                .into());
+                )));
             }
         }
         self.sync_valves(drive)?;
@@ -326,6 +325,9 @@ impl Motion {
             match refusal {
                 Refusal::OutsideDomain { reason, .. } => ModelError::discard(format!(
                     "{reason}; the state is as before the step (a shorter one may stay inside the model's domain)"
+                )),
+                Refusal::Unfinished(reason) => ModelError::discard(format!(
+                    "{reason}; the state is as before the step (a shorter one may be finished)"
                 )),
                 Refusal::Other(reason) => reason.into(),
             }

@@ -237,7 +237,7 @@ impl ContinuousStates for VehicleCargo {
                     .collect();
                 Err(ModelError::discard(format!("{}: {reason}; the states are as they were", named.join(", "))))
             }
-            Err(Refusal::Other(reason)) => Err(reason.into()),
+            Err(Refusal::Unfinished(reason) | Refusal::Other(reason)) => Err(reason.into()),
         }
     }
 

@@ -45,19 +45,26 @@ fn read(fmu: &Instance) -> Vec<f64> {
     values
 }
 
-/// Whether the log says `function` failed, in a message naming all of `mentions`.
-fn logged(log: &[LogRecord], function: &str, mentions: &[&str]) -> bool {
-    log.iter().any(|r| {
-        r.status == Status::Error && r.message.starts_with(function) && mentions.iter().all(|m| r.message.contains(m))
-    })
-}
-
 /// `status` is fmi2Error, and an error message of `function` names all of `mentions`.
 #[track_caller]
 fn assert_refused(fmu: &Instance, status: Status, function: &str, mentions: &[&str]) {
+    assert_answered(fmu, (status, Status::Error), function, mentions);
+}
+
+/// `status` is Discard (a shorter step may do) and the log names the cause.
+#[track_caller]
+fn assert_discarded(fmu: &Instance, status: Status, function: &str, mentions: &[&str]) {
+    assert_answered(fmu, (status, Status::Discard), function, mentions);
+}
+
+#[track_caller]
+fn assert_answered(fmu: &Instance, (status, expected): (Status, Status), function: &str, mentions: &[&str]) {
     let log = fmu.log();
-    assert_eq!(status, Status::Error, "{function} accepted; expected an error naming {mentions:?}: {log:#?}");
-    assert!(logged(&log, function, mentions), "no error of {function} naming {mentions:?} in {log:#?}");
+    assert_eq!(status, expected, "{function}: expected {expected:?} naming {mentions:?}: {log:#?}");
+    let logged = |r: &LogRecord| {
+        r.status == expected && r.message.starts_with(function) && mentions.iter().all(|m| r.message.contains(m))
+    };
+    assert!(log.iter().any(logged), "no message of {function} naming {mentions:?} in {log:#?}");
 }
 
 /// The FMU's current time (refused, so None, outside stepComplete).
@@ -72,8 +79,8 @@ fn now(fmu: &mut Instance) -> Option<f64> {
 // 1. Steps.
 
 /// R1: fmi2DoStep of 1e307 s returned fmi2OK with the distance NaN, and q1 from then on read
-/// grid point 0 (a constant). Now refused with a message; every value reads as before, and
-/// fmi2Reset starts a run that steps normally.
+/// grid point 0 (a constant). Now discarded with a message (shorter steps may do); every value
+/// reads as before, and fmi2Reset starts a run that steps normally.
 #[test]
 fn a_step_of_1e307_s_is_refused_with_a_message_and_changes_nothing() {
     let library = library();
@@ -86,7 +93,7 @@ fn a_step_of_1e307_s_is_refused_with_a_message_and_changes_nothing() {
     let t = now(&mut fmu).unwrap();
     for h in [1e307, f64::MAX, 1e20] {
         let status = fmu.do_step(t, h);
-        assert_refused(&fmu, status, "fmi2DoStep", &["one step may", "take steps of at most"]);
+        assert_discarded(&fmu, status, "fmi2DoStep", &["one step may", "take steps of at most"]);
         assert_eq!(read(&fmu), before, "a refused step of {h} s changed the values");
         assert_eq!(fmu.reset(), Status::Ok);
         initialize(&mut fmu);
@@ -165,10 +172,10 @@ fn long_steps_child() {
     };
     let before = serialized(&mut fmu);
     let (status, grown) = measure(&mut fmu, "R2", 5e4);
-    assert_refused(&fmu, status, "fmi2DoStep", &["50000.0 s", "1000000.0 m", "take steps of at most 500.0 s"]);
+    assert_discarded(&fmu, status, "fmi2DoStep", &["50000.0 s", "1000000.0 m", "take steps of at most 500.0 s"]);
     assert!(grown < 100 * 1024, "{grown} KiB");
-    // The life-cycle bytes (phase, failed) are now the error state's; the time, the distance
-    // and the grid are as they were.
+    // The life-cycle bytes (phase, failed) are now stepFailed's; the time, the distance and
+    // the grid are as they were.
     let (before, after) = (Blob::parse(&before).payload, Blob::parse(&serialized(&mut fmu)).payload);
     assert!(after[2..] == before[2..], "the refused step changed the state the FMU holds");
     assert_eq!(fmu.reset(), Status::Ok);
@@ -225,7 +232,8 @@ fn non_finite_speeds_and_derivatives_are_refused_and_the_old_values_stay() {
 }
 
 /// R3: a finite but huge speed derivative (1e300 m/s²) is the FMI layer's to accept; the step
-/// it would take the speed out of [0, 100] m/s in is refused, and changes nothing.
+/// it would take the speed out of [0, 100] m/s in is discarded (a shorter one keeps the speed
+/// inside), changes nothing, and a shorter step from a state saved before is taken.
 #[test]
 fn a_huge_speed_derivative_refuses_the_step_and_changes_nothing() {
     let library = library();
@@ -240,9 +248,15 @@ fn a_huge_speed_derivative_refuses_the_step_and_changes_nothing() {
         assert_eq!(fmu.do_step(0.0, H), Status::Ok);
         let before = read(&fmu);
         assert_eq!(fmu.set_real_input_derivatives(&[vr("speed")], &[1], &[derivative]), Status::Ok);
+        let saved = fmu.get_fmu_state().expect("fmi2GetFMUstate");
         let status = fmu.do_step(H, 0.01);
-        assert_refused(&fmu, status, "fmi2DoStep", &[mentions]);
+        assert_discarded(&fmu, status, "fmi2DoStep", &[mentions]);
         assert_eq!(read(&fmu), before, "derivative {derivative}");
+        if derivative == 8001.0 {
+            assert_eq!(fmu.set_fmu_state(&saved), Status::Ok);
+            assert_eq!(fmu.do_step(H, 0.005), Status::Ok, "{:#?}", fmu.log());
+        }
+        assert_eq!(fmu.free_fmu_state(saved), Status::Ok);
         assert_eq!(fmu.reset(), Status::Ok);
         initialize(&mut fmu);
         assert_eq!(fmu.do_step(0.0, H), Status::Ok);

@@ -4,7 +4,7 @@
 mod common;
 
 use vehicle_cargo::package::GUID;
-use xtask::host::{Instance, Library, Status};
+use xtask::host::{Instance, Library, Status, StatusKind};
 use xtask::model::{vr, Suspension, INPUTS, OUTPUTS};
 
 const H: f64 = 0.005;
@@ -185,6 +185,7 @@ fn a_split_that_leaves_a_layer_empty_is_refused_with_its_name() {
 /// A set so stiff that the explicit adaptive integrator would crawl initializes with a warning
 /// that says so (the fuzzer's 7 kg body under 1.3e7 N·s/m³ cushions; P10 is then far from the
 /// load's, a warning of its own); the exact integrator, which has no such bound, not that one.
+/// A step too long for it is discarded, not an error: a shorter one is taken.
 #[test]
 fn a_set_too_stiff_for_the_adaptive_integrator_is_warned_of() {
     let library = library();
@@ -199,4 +200,20 @@ fn a_set_too_stiff_for_the_adaptive_integrator_is_warned_of() {
     set(&mut exact, &stiff);
     let (_, warnings) = initialize(&mut exact);
     assert!(!warnings.iter().any(|w| w.contains("adaptive")), "{warnings:#?}");
+
+    // A communication step it would need more than a million steps for is discarded (counted:
+    // refused once the pace of its first thousand steps says so), the state as before it; the
+    // step of a master that then shortens it is taken from a state saved before.
+    assert_eq!(fmu.set_real(&[vr("q1")], &[0.01]), Status::Ok);
+    let saved = fmu.get_fmu_state().expect("fmi2GetFMUstate");
+    let before = get(&fmu, "cargo1_acc_z");
+    assert_eq!(fmu.do_step(0.0, 100.0), Status::Discard, "{:#?}", fmu.log());
+    let message = fmu.log().pop().expect("a message").message;
+    assert!(message.contains("would need more than 1000000 steps") && message.contains("a shorter one"), "{message}");
+    assert_eq!(fmu.get_real_status(StatusKind::LastSuccessfulTime), (Status::Ok, 0.0));
+    assert_eq!(fmu.get_boolean_status(StatusKind::Terminated), (Status::Ok, false));
+    assert_eq!(get(&fmu, "cargo1_acc_z").to_bits(), before.to_bits());
+    assert_eq!(fmu.set_fmu_state(&saved), Status::Ok);
+    assert_eq!(fmu.do_step(0.0, H), Status::Ok, "{:#?}", fmu.log());
+    assert_eq!(fmu.free_fmu_state(saved), Status::Ok);
 }

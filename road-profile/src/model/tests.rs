@@ -86,13 +86,24 @@ fn running() -> RoadProfile {
     m
 }
 
-/// `m.do_step(h)` is refused with a message containing `mentions`, and changes nothing.
+/// `m.do_step(h)` is refused (an error) with a message containing `mentions`, and changes nothing.
 #[track_caller]
 fn refused(m: &mut RoadProfile, h: f64, mentions: &str) -> String {
+    answered(m, h, fmi2::Failure::Error, mentions)
+}
+
+/// As [`refused`], for a step a shorter one may complete: discarded.
+#[track_caller]
+fn discarded(m: &mut RoadProfile, h: f64, mentions: &str) -> String {
+    answered(m, h, fmi2::Failure::Discard, mentions)
+}
+
+#[track_caller]
+fn answered(m: &mut RoadProfile, h: f64, kind: fmi2::Failure, mentions: &str) -> String {
     let before = bytes(m);
     let q = m.wheels().unwrap();
     let error = m.do_step(h).expect_err("the step was taken");
-    assert_eq!(error.kind, fmi2::Failure::Error, "a refused step of the road is an error");
+    assert_eq!(error.kind, kind, "{}", error.message);
     let message = error.message;
     assert!(message.contains(mentions), "{message:?} does not mention {mentions:?}");
     assert_eq!(bytes(m), before, "a refused step of {h} s changed the state");
@@ -105,8 +116,8 @@ fn refused(m: &mut RoadProfile, h: f64, mentions: &str) -> String {
 #[test]
 fn a_step_of_1e307_s_is_refused_and_changes_nothing() {
     let mut m = running();
-    refused(&mut m, 1e307, "more than the 10000 m one step may");
-    refused(&mut m, f64::MAX, "10000 m");
+    discarded(&mut m, 1e307, "more than the 10000 m one step may");
+    discarded(&mut m, f64::MAX, "10000 m");
     m.do_step(0.0025).unwrap();
     assert!(m.position() > 10.0 && m.position().is_finite());
 }
@@ -117,14 +128,14 @@ fn a_step_of_1e307_s_is_refused_and_changes_nothing() {
 #[test]
 fn a_long_step_is_refused_at_once_and_the_longest_allowed_holds_one_wheelbase() {
     let mut m = running();
-    let message = refused(&mut m, 5e4, "take steps of at most 500.0 s");
+    let message = discarded(&mut m, 5e4, "take steps of at most 500.0 s");
     assert!(message.contains("a step of 50000.0 s at a mean speed of 20.0 m/s would advance the road by 1000000.0 m"));
     let h = MAX_ADVANCE / 20.0;
     m.do_step(h).unwrap();
     let samples = m.road().unwrap().profile.state().samples.len();
     assert!(samples <= (6.5 / SPACING) as usize + 3, "{samples} grid points held");
     // Just past the bound: refused.
-    refused(&mut m, h * (1.0 + 1e-9), "one step may");
+    discarded(&mut m, h * (1.0 + 1e-9), "one step may");
 }
 
 /// A run near the end of the road: a state holding the window there (building it by
@@ -164,11 +175,11 @@ fn the_front_axle_stops_at_the_end_of_the_road() {
 fn a_speed_derivative_that_leaves_the_speed_range_is_refused() {
     let mut m = running();
     m.set_input_derivative(vr::SPEED, 1e300).unwrap();
-    refused(&mut m, 0.01, "beyond its maximum of 100 m/s");
+    discarded(&mut m, 0.01, "beyond its maximum of 100 m/s");
     m.set_input_derivative(vr::SPEED, 8001.0).unwrap();
-    refused(&mut m, 0.01, "the speed would become 100.01 m/s");
+    discarded(&mut m, 0.01, "the speed would become 100.01 m/s");
     m.set_input_derivative(vr::SPEED, -1e300).unwrap();
-    refused(&mut m, 0.01, "reversing is not supported");
+    discarded(&mut m, 0.01, "reversing is not supported");
     m.set_input_derivative(vr::SPEED, 8000.0).unwrap();
     let before = m.position();
     m.do_step(0.01).unwrap();

@@ -37,11 +37,22 @@ impl RawFmu {
     /// `status` is fmi2Error and one error message names all of `mentions`; clears the log.
     #[track_caller]
     pub fn assert_refused(&self, status: c_int, mentions: &[&str]) {
+        self.assert_answered(status, Status::Error, mentions);
+    }
+
+    /// The call was discarded (a shorter step may do) with a message naming all of `mentions`.
+    #[track_caller]
+    pub fn assert_discarded(&self, status: c_int, mentions: &[&str]) {
+        self.assert_answered(status, Status::Discard, mentions);
+    }
+
+    #[track_caller]
+    fn assert_answered(&self, status: c_int, expected: Status, mentions: &[&str]) {
         let log = self.log();
-        assert_eq!(status, ERROR, "accepted; expected an error naming {mentions:?}; log {log:#?}");
+        assert_eq!(Status::from_raw(status), expected, "expected {expected:?} naming {mentions:?}; log {log:#?}");
         assert!(
-            log.iter().any(|r| r.status == Status::Error && mentions.iter().all(|m| r.message.contains(m))),
-            "no error message naming {mentions:?} in {log:#?}"
+            log.iter().any(|r| r.status == expected && mentions.iter().all(|m| r.message.contains(m))),
+            "no {expected:?} message naming {mentions:?} in {log:#?}"
         );
         self.clear_log();
     }

@@ -281,8 +281,8 @@ fn a_huge_exact_step_is_refused() {
 
 /// A finite but huge input derivative (K13, found by `deserialize` in a restored state): the
 /// step overflowed the state, fmi2DoStep said so, and then every value read in the error state
-/// was NaN with fmi2OK. Now the step is refused (since K23 before it starts: the ramp leaves
-/// q2's range) and the last good point stays readable.
+/// was NaN with fmi2OK. Now the step is discarded before it starts (K23: the ramp leaves q2's
+/// range; a shorter step would not) and the last good point stays readable.
 #[test]
 fn a_step_that_overflows_leaves_the_last_point_readable() {
     for integrator in [1, 2] {
@@ -296,7 +296,7 @@ fn a_step_that_overflows_leaves_the_last_point_readable() {
             (fmu.api.set_real_input_derivatives)(fmu.c, [vr("q2")].as_ptr(), 1, [1].as_ptr(), [-9e307].as_ptr())
         };
         assert_eq!(s, OK);
-        fmu.assert_refused(fmu.do_step(H, H), &["fmi2DoStep", "q2 would reach", "outside its range"]);
+        fmu.assert_discarded(fmu.do_step(H, H), &["fmi2DoStep", "q2 would reach", "outside its range"]);
         assert_eq!(fmu.reals(&observed()), before, "integrator {integrator}");
     }
 }
@@ -432,8 +432,10 @@ fn bug_a_subnormal_air_spring_stiffness_is_refused_not_a_panic() {
 
 /// fmi2SetRealInputDerivatives(q1, order 1, 1e6 m/s) and a step of 1 s: fmi2OK with
 /// h_fl = 196,801 m and wheel_load_fl = −9.3e11 N (K23, the hostile pass of issue 23): the
-/// ramp took q1 to 1e6 m, far past its declared ±10 m. The step is refused naming the input,
-/// the value it would reach and its range, the last point stays readable; a ramp that ends on
+/// ramp took q1 to 1e6 m, far past its declared ±10 m. The step is discarded naming the input,
+/// the value it would reach and its range (fmi2Discard: a shorter step keeps the ramp inside),
+/// the last point stays readable with the step's start as the last successful time, and the
+/// same ramp over a step short enough is taken from a state saved before; a ramp that ends on
 /// the range's edge is taken.
 #[test]
 fn an_input_ramp_past_its_range_is_refused_naming_the_input() {
@@ -448,8 +450,14 @@ fn an_input_ramp_past_its_range_is_refused_naming_the_input() {
             unsafe { (fmu.api.set_real_input_derivatives)(fmu.c, [vr(q)].as_ptr(), 1, [1].as_ptr(), [slope].as_ptr()) }
         };
         assert_eq!(ramp("q1", 1e6), OK);
-        fmu.assert_refused(fmu.do_step(H, 1.0), &["fmi2DoStep", "q1 would reach 1000000.0 m", "[-10, 10]"]);
+        let saved = fmu.serialize();
+        fmu.assert_discarded(fmu.do_step(H, 1.0), &["fmi2DoStep", "q1 would reach 1000000.0 m", "[-10, 10]"]);
         assert_eq!(fmu.reals(&observed()), before, "integrator {integrator}");
+        assert_eq!(fmu.time(), Some(H), "the last successful time is the discarded step's start");
+        assert_eq!(fmu.restore(&saved), OK);
+        let status = fmu.do_step(H, 5e-6);
+        assert!(fmu.stepped(status), "q1 ramped to 5 m over 5 us: {status} {:#?}", fmu.log());
+        assert_eq!(fmu.time(), Some(H + 5e-6));
 
         let fmu = Fmu::new("ramp to the edge");
         assert_eq!(fmu.set_integer(&[vr("integrator")], &[integrator]), OK);
