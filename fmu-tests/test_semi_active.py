@@ -1,9 +1,10 @@
 """The semi_active SSP (systems/semi_active, packed by `cargo xtask fmu` as
 target/ssp/semi_active.ssp): RoadProfile drives VehicleCargo, whose rear sensors drive
 ValveController, whose valves drive VehicleCargo's. Co-simulated by fmpy's simulate_ssp and by
-libcosim (from the SSP, and assembled in code). Each master must equal the loop driven step by
-step with what that master passes (loop_system.py: both exchange Jacobi style, and they differ
-only in what they hold over the first step); the two masters then agree once that start has
+libcosim (from the SSP, and assembled in code). Each master must equal, bit for bit, the Rust
+co-simulation master (`xtask cosim`, road_system.rust_master) exchanging as that master does
+(loop_system.py: both exchange Jacobi style, and they differ only in what they hold over the
+first step and in how they count time); the two masters then agree once that start has
 died away, and the valves really switch in both. The semi-active study's own master
 (`cargo xtask semi-active --trace`, natively in Rust) must be libcosim's run of the SSP.
 """
@@ -23,7 +24,6 @@ from studies.road_system import QS
 
 H = 0.0025
 N = 4000                # 10 s of the paper's road
-EXACT = 1e-9            # m/s2, rad/s2, m, m/s: a master against its own exchange (in fact bit-identical)
 SETTLED = 6.0           # s: from here on the two masters' start no longer shows (see the agreement test)
 
 
@@ -34,9 +34,13 @@ def ssp():
 
 @pytest.fixture(scope="module")
 def runs(ssp):
-    """Each master's run of N steps, and the loop driven with what it passes."""
-    return {"fmpy": (rs.run_fmpy(ssp, N, H), ls.closed_loop(ssp, N, H, "fmpy")),
-            "libcosim": (rs.run_libcosim_ssp(ssp, N, record=ls.RECORD), ls.closed_loop(ssp, N, H, "libcosim"))}
+    """Each master's run of N steps, and the Rust master's exchanging as it does."""
+    return {"fmpy": (rs.run_fmpy(ssp, N, H), rust_master(ssp, N, "fmpy")),
+            "libcosim": (rs.run_libcosim_ssp(ssp, N, record=ls.RECORD), rust_master(ssp, N, "libcosim"))}
+
+
+def rust_master(ssp, n, master, overrides=None):
+    return rs.rust_master(ssp, n, H, master, overrides, record=OUTPUTS + SENSORS)
 
 
 def truck_names():
@@ -45,8 +49,7 @@ def truck_names():
 
 def assert_same(run, reference, names):
     for name in names:
-        diff = np.max(np.abs(run[name] - reference[name]))
-        assert diff <= EXACT, (name, diff)
+        np.testing.assert_array_equal(run[name], reference[name], err_msg=name)
     np.testing.assert_allclose(run["t"], reference["t"], rtol=0, atol=1e-12)
 
 
@@ -86,7 +89,7 @@ def test_the_ssp_connects_the_loop_name_to_name(ssp):
             assert archive.read(f"resources/{component}.fmu") == pathlib.Path(rs.FMUS[component]()).read_bytes()
 
 
-def test_fmpy_simulate_ssp_is_the_jacobi_loop_with_its_start(runs):
+def test_fmpy_simulate_ssp_is_the_rust_master_with_its_start(runs):
     run, loop = runs["fmpy"]
     assert_same(run, loop, truck_names() + [f"ValveController.{v}" for v in VALVES])
     # The connector VehicleCargo.valve_i after step k is the command it holds over step k + 1;
@@ -97,7 +100,7 @@ def test_fmpy_simulate_ssp_is_the_jacobi_loop_with_its_start(runs):
     assert np.all(loop["held_valves"][0] == 0.0)
 
 
-def test_libcosim_from_the_ssp_is_the_jacobi_loop_with_its_start(runs):
+def test_libcosim_from_the_ssp_is_the_rust_master_with_its_start(runs):
     run, loop = runs["libcosim"]
     assert_same(run, loop, truck_names() + [f"ValveController.{v}" for v in VALVES])
     # Its observer reports VehicleCargo.valve_i as held over the step just taken: the command read
@@ -153,7 +156,7 @@ def test_fmpy_takes_another_strategy_from_the_parameter_set(ssp):
     n = 400
     closed = rs.run_fmpy(ssp, n, H, {"ValveController.strategy": 2})
     assert np.all(closed["ValveController.valve_rl"] == 0.0) and np.all(closed["ValveController.valve_rr"] == 0.0)
-    loop = ls.closed_loop(ssp, n, H, "fmpy", {"ValveController.strategy": 2})
+    loop = rust_master(ssp, n, "fmpy", {"ValveController.strategy": 2})
     assert_same(closed, loop, truck_names())
     opened = rs.run_fmpy(ssp, n, H, {"ValveController.strategy": 1})
     assert np.all(opened["ValveController.valve_rl"] == 1.0)

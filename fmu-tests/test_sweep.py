@@ -178,8 +178,8 @@ def test_cluster_gives_the_numbers_of_the_harness_runner(client, tiny, serial_ta
 
 
 def test_the_fmpy_path_gives_the_native_rows(tiny, serial_table):
-    """--fmpy steps the FMU from Python (ctypes through fmpy's handle) on the road the engine
-    writes out: every row the native engine's, the reductions to a few ulps."""
+    """--fmpy steps the FMU from Python (fmpy's FMU2Slave) on the road the engine writes out:
+    every row the native engine's, the reductions to a few ulps."""
     config, target = tiny
     plan = sweep.load(config, target_dir=target / "fmpy")
     report = sweep.execute(plan, serial=True, progress=False, driver="fmpy")
@@ -455,7 +455,7 @@ def test_a_system_with_roadprofile(client, fmu_path, tmp_path, run_fmu):
         r = spec["road"]
         overrides = {"RoadProfile.seed": r["seed"], "RoadProfile.road_class": "ABCDEFGH".index(r["class"]) + 1,
                      "RoadProfile.lr_correlation": 0.3}
-        q = road_system.road_alone(str(ssp), n - 1, h, "fmpy", overrides)
+        q = road_system.road_alone(str(ssp), n - 1, h, overrides)
         start = road_system.starts(str(ssp), "VehicleCargo")
         start.update(spec["params"])
         y = run_fmu(start, q, h, read=OUTPUTS)

@@ -4,9 +4,9 @@ sensors drive ValveController's inputs of the same names; ValveController's valv
 VehicleCargo's valve inputs. For test_semi_active.py; the study of the strategies is Rust's
 (`cargo xtask semi-active`, xtask/src/tasks/semi_active/).
 
-Both masters exchange Jacobi style (road_system.py's docstring; test_semi_active.py checks it
-against `closed_loop` below, bit for bit): every FMU steps from t_k with the inputs it was given
-at t_k, and only then do the values move along the connections. ValveController's valves depend
+Both masters exchange Jacobi style (road_system.py's docstring; test_semi_active.py checks each,
+bit for bit, against the Rust master exchanging as it does, `road_system.rust_master`): every
+FMU steps from t_k with the inputs it was given at t_k, and only then do the values move along the connections. ValveController's valves depend
 directly on its inputs, but neither master evaluates that feedthrough within a communication
 point: the command read after the step from t_k is the one for the sensors of t_k, and VehicleCargo
 holds it over the next step, from t_k+1. So the loop has one step of pure delay.
@@ -25,7 +25,6 @@ import pathlib
 import numpy as np
 
 from . import road_system as rs
-from .fmu_driver import FmuDriver
 from .road_system import QS
 
 SENSORS = ("h_rl", "h_rr", "h_rl_vel", "h_rr_vel", "body_rl_z_vel", "body_rr_z_vel")
@@ -37,48 +36,6 @@ RECORD = {"RoadProfile": QS, "VehicleCargo": OUTPUTS + SENSORS + VALVES, "ValveC
 
 def ssp_file():
     return str(pathlib.Path(os.environ.get("SEMIACTIVE_SSP", rs.TARGET / "ssp" / "semi_active.ssp")).resolve())
-
-
-def closed_loop(ssp, n, h, master, overrides=None):
-    """The system driven step by step with what `master` ("fmpy" or "libcosim") passes (the
-    module's docstring), each FMU set up from the SSD's parameter sets and `overrides`
-    ({"ValveController.strategy": 1, ...}): {"t": t_1..t_n, "<Component>.<name>": values after
-    each step, "held_valves": the valves VehicleCargo held over each step}."""
-    initial, held = rs.held_road(ssp, n, h, master, overrides)
-    points, steps = rs.communication(n, h, master)
-    truck = FmuDriver.started(rs.vehicle_cargo_fmu(), rs.starts(ssp, "VehicleCargo", overrides),
-                              dict(zip(QS, initial)), name="VehicleCargo")
-    if master == "fmpy":
-        sensors, valves = [0.0] * len(SENSORS), [0.0] * len(VALVES)
-        inputs = {}
-    else:
-        sensors = truck.get(SENSORS)
-        inputs = dict(zip(SENSORS, sensors))
-    controller = FmuDriver.started(rs.valve_controller_fmu(), rs.starts(ssp, "ValveController", overrides), inputs,
-                                   name="ValveController")
-    if master != "fmpy":
-        valves = controller.get(VALVES)
-    rows, held_valves = [], []
-    try:
-        for k in range(n):
-            t = None if master == "fmpy" else points[k]
-            truck.set(dict(zip(QS, held[k])))
-            truck.set(dict(zip(VALVES, valves)))
-            controller.set(dict(zip(SENSORS, sensors)))
-            held_valves.append(valves)
-            truck.step(steps[k], t)
-            controller.step(steps[k], t)
-            sensors, valves = truck.get(SENSORS), controller.get(VALVES)
-            rows.append(list(truck.get(OUTPUTS)) + list(sensors) + list(valves))
-    finally:
-        truck.close()
-        controller.close()
-    data = np.array(rows)
-    names = [f"VehicleCargo.{o}" for o in OUTPUTS + SENSORS] + [f"ValveController.{v}" for v in VALVES]
-    out = {name: data[:, i] for i, name in enumerate(names)}
-    out["t"] = points + steps
-    out["held_valves"] = np.array(held_valves)
-    return out
 
 
 def switches(valve):

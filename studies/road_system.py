@@ -1,20 +1,23 @@
 """The road_truck system (systems/road_truck, packed as target/ssp/road_truck.ssp): RoadProfile's
-q1..q4 drive VehicleCargo's q1..q4. Runs it in fmpy and in libcosim, and VehicleCargo directly
-with the same held road inputs, for the tests (test_system.py) and for `cargo xtask ssp`
-(`python -m studies.road_system --ssp target/ssp/road_truck.ssp`, from the workspace root). The masters' runs,
-the SSD's parameter sets and the stepping of an FMU by hand (fmu_driver.py) serve the semi_active
-system too (loop_system.py).
+q1..q4 drive VehicleCargo's q1..q4. Runs it in fmpy and in libcosim for the tests (test_system.py)
+and for `cargo xtask ssp` (`python -m studies.road_system --ssp target/ssp/road_truck.ssp`, from
+the workspace root), and the reference each is checked against: the Rust co-simulation master
+(`xtask cosim`, xtask/src/cosim.rs) on the same packed FMUs, exchanging as that master does. The
+masters' runs and the SSD's parameter sets serve the semi_active system too (loop_system.py).
 
 What each master feeds VehicleCargo (a connection holds its value over a step; both masters step
 the two FMUs from the same communication point, Jacobi style):
 - fmpy 0.3.32 (`fmpy.ssp.simulation.simulate_ssp`): initializes every FMU with its start values,
   with no data flowing, so VehicleCargo starts at equilibrium for q = 0 and holds q = 0 over the
-  first step; over step k >= 1 (from t_k) it holds RoadProfile's q(t_k). Its result row k is
-  labelled t_k but holds the values after step k, at t_k+1. It applies no ParameterBindings by
-  itself: `parameter_set()` builds the parameter_set argument from the SSD's bindings.
+  first step; over step k >= 1 (from t_k) it holds RoadProfile's q(t_k). It adds up its steps
+  of h. Its result row k is labelled t_k but holds the values after step k, at t_k+1. It
+  applies no ParameterBindings by itself: `parameter_set()` builds the parameter_set argument
+  from the SSD's bindings.
 - libcosim (`CosimExecution.from_ssp_file`): passes RoadProfile's initial outputs on during
   initialization, so VehicleCargo starts at equilibrium for q(t_0), and holds q(t_k) over step k.
-`direct()` runs VehicleCargo alone with exactly these held inputs, read from RoadProfile run alone.
+  It counts whole nanoseconds: fmi2DoStep gets t = ns/1e9 and the step (ns + step_ns)/1e9 -
+  ns/1e9 (its to_double_duration), which differs from h by an ulp or so.
+`rust_master()` runs the Rust master with either start and clock.
 """
 import argparse
 import ctypes
@@ -22,6 +25,7 @@ import os
 import pathlib
 import subprocess
 import sys
+import tempfile
 import time
 import zipfile
 
@@ -29,7 +33,7 @@ import numpy as np
 from fmpy.ssp.ssd import Parameter, ParameterSet, read_ssd
 from fmpy.ssp.simulation import simulate_ssp
 
-from .fmu_driver import FmuDriver
+from . import engine
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 TARGET = ROOT / "target"
@@ -98,7 +102,30 @@ def default_experiment(ssp):
 
 
 def typed(kind, value):
+    if kind == "Boolean":
+        return value in ("true", "1")
     return int(value) if kind in ("Integer", "Enumeration") else float(value)
+
+
+def starts(ssp, component, overrides=None):
+    """{name: value}: `component`'s start values from the SSD's parameter set and `overrides`."""
+    values = {name: typed(kind, value) for name, (kind, value) in bindings(ssp)[component].items()}
+    values.update({k.split(".", 1)[1]: v for k, v in (overrides or {}).items() if k.startswith(component + ".")})
+    return values
+
+
+def typed_starts(ssp, component, overrides=None):
+    """starts() as the Rust host sets them: [(real|integer|boolean, name, value)], typed as the
+    SSD binds them (an override of a name it does not bind, by its Python type, as
+    parameter_set() types it for fmpy)."""
+    bound = bindings(ssp)[component]
+    kinds = {"Real": "real", "Integer": "integer", "Enumeration": "integer", "Boolean": "boolean"}
+
+    def kind(name, value):
+        if name in bound:
+            return kinds[bound[name][0]]
+        return "boolean" if isinstance(value, bool) else "integer" if isinstance(value, int) else "real"
+    return [(kind(name, value), name, value) for name, value in starts(ssp, component, overrides).items()]
 
 
 # --- fmpy ---------------------------------------------------------------------------------------
@@ -208,76 +235,70 @@ def run_libcosim_connected(ssp, n, h, record=RECORD):
     return _record(execution, n, record)
 
 
-# --- the direct reference -----------------------------------------------------------------------
+# --- the Rust master: the reference -------------------------------------------------------------
 
-def starts(ssp, component, overrides=None):
-    values = {name: typed(kind, value) for name, (kind, value) in bindings(ssp)[component].items()}
-    values.update({k.split(".", 1)[1]: v for k, v in (overrides or {}).items() if k.startswith(component + ".")})
-    return values
-
-
-def communication(n, h, master):
-    """The communication points t_0..t_n-1 and steps of `master`. fmpy adds up h; libcosim counts
-    integer nanoseconds and passes fmi2DoStep the point t = ns/1e9 and the step
-    (ns + step_ns)/1e9 - ns/1e9 (its to_double_duration), which differs from h by an ulp or so."""
-    if master == "fmpy":
-        return np.concatenate([[0.0], np.cumsum(np.full(n - 1, h))]), np.full(n, h)
-    ns = np.arange(n + 1, dtype=np.int64) * round(h * 1e9)
-    points = ns / 1e9
-    return points[:-1], points[1:] - points[:-1]
+def _word(kind, value):
+    return ("true" if value else "false") if kind == "boolean" else str(int(value)) if kind == "integer" \
+        else repr(float(value))
 
 
-def road_alone(ssp, n, h, master="fmpy", overrides=None):
-    """RoadProfile alone, n steps as `master` makes them: q1..q4 at t_0..t_n, shape (n + 1, 4)."""
-    points, steps = communication(n, h, master)
-    road = FmuDriver.started(road_profile_fmu(), starts(ssp, "RoadProfile", overrides))
-    try:
-        rows = [road.get(QS)]
-        for k in range(n):
-            road.step(steps[k], None if master == "fmpy" else points[k])
-            rows.append(road.get(QS))
-    finally:
-        road.close()
-    return np.array(rows)
-
-
-def held_road(ssp, n, h, master, overrides=None):
-    """What `master` ("fmpy" or "libcosim") feeds VehicleCargo of the road (the module's
-    docstring): (q1..q4 at initialization, q1..q4 held over each of the n steps)."""
-    q = road_alone(ssp, n, h, master, overrides)
-    if master == "fmpy":
-        return np.zeros(4), np.vstack([np.zeros((1, 4)), q[1:n]])
-    if master == "libcosim":
-        return q[0], q[:n]
-    raise ValueError(master)
-
-
-def direct(ssp, n, h, master, overrides=None):
-    """VehicleCargo alone, driven with the inputs `master` ("fmpy" or "libcosim") holds over each
-    step (the module's docstring), read from RoadProfile alone: {"t": t_1..t_n, output: values
-    after each step, "held": the inputs}. `overrides` as for run_fmpy."""
-    initial, held = held_road(ssp, n, h, master, overrides)
-    points, steps = communication(n, h, master)
-    truck = FmuDriver.started(vehicle_cargo_fmu(), starts(ssp, "VehicleCargo", overrides), dict(zip(QS, initial)))
-    try:
-        rows = []
-        for k in range(n):
-            truck.set(dict(zip(QS, held[k])))
-            truck.step(steps[k], None if master == "fmpy" else points[k])
-            rows.append(truck.get(OUTPUTS))
-    finally:
-        truck.close()
-    data = np.array(rows)
-    out = {name: data[:, i] for i, name in enumerate(OUTPUTS)}
-    out["t"] = points + steps
-    out["held"] = held
+def rust_master(ssp, n, h, master, overrides=None, record=OUTPUTS):
+    """n steps of h of the SSD's components (RoadProfile, VehicleCargo and, in semi_active,
+    ValveController, the packed FMUs of FMUS) in the Rust master (`xtask cosim`, the program of
+    $VEHICLECARGO_ENGINE), each set up from the SSD's parameter sets and `overrides`, exchanging
+    with the start and the clock of `master` ("fmpy" or "libcosim", the module's docstring).
+    {"t": t_1..t_n, "VehicleCargo.<record>", "ValveController.valve_rl", ...: values after each
+    step, "RoadProfile.q1".. "q4": the road after each step, "held": the road VehicleCargo held
+    over each step, and with ValveController "held_valves": the valves it held}."""
+    components = [c.name for c in read_ssd(ssp).system.elements]
+    controller = "ValveController" in components
+    with tempfile.TemporaryDirectory(prefix="rust-master-") as folder:
+        trace = pathlib.Path(folder) / "trace.csv"
+        command = [engine.program(), "cosim", "--master", master, "--step", repr(float(h)), "--steps", str(n),
+                   "--out", str(trace), "--record", ",".join(record),
+                   "--truck", vehicle_cargo_fmu(), "--road", road_profile_fmu()]
+        if controller:
+            command += ["--controller", valve_controller_fmu()]
+        for component in components:
+            for kind, name, value in typed_starts(ssp, component, overrides):
+                command += ["--start", f"{component}.{name}={kind}:{_word(kind, value)}"]
+        done = subprocess.run(command, capture_output=True, text=True, timeout=600)
+        if done.returncode != 0:
+            raise RuntimeError(f"xtask cosim failed ({done.returncode}): {done.stderr.strip()}")
+        lines = trace.read_text().splitlines()
+    # Row k is at t_k: the outputs there and what VehicleCargo holds from there.
+    columns = dict(zip(lines[0].split(","), np.array([[float(x) for x in line.split(",")] for line in lines[1:]]).T))
+    out = {"t": columns["time"][1:], "held": np.column_stack([columns[q] for q in QS])[:-1]}
+    out.update({f"VehicleCargo.{name}": columns[name][1:] for name in record})
+    out.update({f"RoadProfile.{q}": columns[q][1:] for q in QS})
+    if controller:
+        valves = ("valve_rl", "valve_rr")
+        out.update({f"ValveController.{v}": columns[v][1:] for v in valves})
+        out["held_valves"] = np.column_stack([columns[v] for v in valves])[:-1]
     return out
+
+
+def road_alone(ssp, n, h, overrides=None):
+    """RoadProfile alone in the run engine, set up from the SSD and `overrides`, n steps of h:
+    q1..q4 at t_0..t_n, shape (n + 1, 4)."""
+    with tempfile.TemporaryDirectory(prefix="road-alone-") as folder:
+        with zipfile.ZipFile(road_profile_fmu()) as archive:
+            archive.extractall(folder)
+        series = os.path.join(folder, "q.f64")
+        runner = engine.Engine(folder)
+        try:
+            answer = runner.run(engine.Case(id="road", step=h, steps=n, outputs=QS, starts=typed_starts(
+                ssp, "RoadProfile", overrides), write_series=series))
+            return np.vstack([np.asarray(answer["initial"])[None, :], engine.read_f64(series, len(QS))])
+        finally:
+            runner.close()
 
 
 def max_difference(run, reference):
     """max |run - reference| over the outputs, and the largest output magnitude."""
-    diff = max(np.max(np.abs(run[f"VehicleCargo.{o}"] - reference[o])) for o in OUTPUTS)
-    scale = max(np.max(np.abs(reference[o])) for o in OUTPUTS)
+    names = [f"VehicleCargo.{o}" for o in OUTPUTS]
+    diff = max(np.max(np.abs(run[name] - reference[name])) for name in names)
+    scale = max(np.max(np.abs(reference[name])) for name in names)
     return diff, scale
 
 
@@ -310,12 +331,12 @@ def main(argv=None):
         started = time.perf_counter()
         run = run_fmpy(args.ssp, n, h) if master == "fmpy" else run_libcosim_ssp(args.ssp, n, None if args.step is None else h)
         elapsed = time.perf_counter() - started
-        reference = direct(args.ssp, n, h, master)
+        reference = rust_master(args.ssp, n, h, master)
         diff, scale = max_difference(run, reference)
-        print(f"{master}: {elapsed:.1f} s; against VehicleCargo driven directly with the same held inputs: "
+        print(f"{master}: {elapsed:.1f} s; against the Rust master exchanging as it does: "
               f"max |difference| {diff:.1e} (outputs up to {scale:.2f})")
-        if not diff <= 1e-9 * max(scale, 1.0):
-            print(f"error: {master} differs from the direct reference", file=sys.stderr)
+        if diff != 0.0:
+            print(f"error: {master} differs from the Rust master", file=sys.stderr)
             return 1
         columns[f"{master} air"] = [rms(run[f"VehicleCargo.{o}"], run["t"]) for o in OUTPUTS]
         names.append(f"{master} air")

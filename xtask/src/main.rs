@@ -4,7 +4,7 @@
 use std::process::ExitCode;
 
 use xtask::tasks::{
-    bench, bump, cross, engine, fmu, liftoff, paper, picture, semi_active, simulate, ssp, sweep, test, validity,
+    bench, bump, cosim, cross, engine, fmu, liftoff, paper, picture, semi_active, simulate, ssp, sweep, test, validity,
 };
 
 const USAGE: &str = "\
@@ -33,7 +33,9 @@ tasks:
   liftoff    the lift-off study of the nonlinear mode: docs/liftoff.md (`--help`)
   semi-active  the valve strategies in the closed loop: docs/semi_active.md, docs/figures/semi_active_*.png (`--help`)
   sweep      a parameter sweep of a TOML config on Dask: target/sweeps/<name>/ (`--help`)
-  engine     the native run engine serving cases on stdin (`serve DIR`; the sweep starts it)";
+  engine     the native run engine serving cases on stdin (`serve DIR`; the sweep starts it)
+  cosim      one run of the Rust co-simulation master on packed FMUs, as fmpy's or libcosim's
+             SSP master exchanges (`--help`; the SSP tests' reference)";
 
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -53,6 +55,7 @@ fn main() -> ExitCode {
         Some("semi-active") => semi_active::run(&args[1..]),
         Some("sweep") => sweep::run(&args[1..]),
         Some("engine") => engine::run(&args[1..]),
+        Some("cosim") => cosim::run(&args[1..]),
         Some("help" | "--help" | "-h") => {
             println!("{USAGE}");
             Ok(())

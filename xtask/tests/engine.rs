@@ -5,7 +5,7 @@
 
 mod common;
 
-use xtask::cosim::{self, Fmu, Run, Value};
+use xtask::cosim::{self, Clock, Fmu, RoadSource, Run, Start, Value};
 use xtask::engine::{surface, Case, Engine, Inputs, RoadCase};
 
 const H: f64 = 0.0025;
@@ -36,15 +36,15 @@ fn the_engine_runs_the_masters_rows_and_reduces_them() {
     let fmu = truck();
     let mut engine = Engine::new(&fmu);
     let run = Run {
-        class: "C".parse().unwrap(),
-        speed: 20.0,
-        seed: 3,
-        truck: vec![("rearSuspension", Value::Integer(2))],
+        road: RoadSource::Iso { class: "C".parse().unwrap(), speed: 20.0, seed: 3 },
+        truck: vec![("rearSuspension".into(), Value::Integer(2))],
         controller: None,
+        start: Start::Libcosim,
+        clock: Clock::Multiples,
         step: H,
         steps: STEPS,
     };
-    let master = cosim::simulate(&fmu, None, &run, &OUTPUTS).unwrap();
+    let master = cosim::simulate(&fmu, None, None, &run, &OUTPUTS).unwrap();
     // Twice: the second run is on the reset instance and on the kept road.
     for instance_run in [1, 2] {
         let mut case = road_case(2);
@@ -78,7 +78,9 @@ fn a_failed_case_is_an_error_and_the_next_case_runs_on_a_new_instance() {
     let mut bad = road_case(1);
     bad.starts.push(("Mc".into(), Value::Real(-5.0)));
     let error = engine.run(&bad).unwrap_err().to_string();
-    assert!(error.contains("Mc"), "{error}");
+    // The call that failed, and why in the FMU's own words.
+    let (call, logged) = error.split_once("the FMU logged:").unwrap_or_else(|| panic!("no log in {error:?}"));
+    assert!(call.contains("setting Mc") && logged.contains("Mc"), "{error}");
     let mut unknown = road_case(1);
     unknown.outputs.push("no_such_output".into());
     assert!(engine.run(&unknown).unwrap_err().to_string().contains("no_such_output"));

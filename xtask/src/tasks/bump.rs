@@ -6,12 +6,17 @@ use crate::tasks;
 use crate::{paths, python, Result};
 
 /// `cargo xtask bump [--help | options of python -m studies.bump]`.
+/// The road comes from RoadProfile run alone in the release engine (studies/road_system.py).
 pub fn run(args: &[String]) -> Result<()> {
-    if !args.iter().any(|arg| arg == "--help" || arg == "-h") {
+    let help = args.iter().any(|arg| arg == "--help" || arg == "-h");
+    if !help {
         tasks::fmu::build()?;
     }
     let docs = paths::workspace_root().join("docs");
     let mut arguments = vec!["--docs".to_owned(), docs.display().to_string()];
     arguments.extend_from_slice(args);
-    python::run_module("studies.bump", &arguments)
+    if help {
+        return python::run_module("studies.bump", &arguments);
+    }
+    python::run_module_on_engine("studies.bump", &arguments, &tasks::engine::build()?)
 }

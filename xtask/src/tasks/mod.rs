@@ -4,6 +4,7 @@
 
 pub mod bench;
 pub mod bump;
+pub mod cosim;
 pub mod cross;
 pub mod engine;
 pub mod fmu;

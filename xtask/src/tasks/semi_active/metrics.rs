@@ -124,7 +124,7 @@ mod tests {
         let names: Vec<String> =
             ACCELERATIONS.iter().chain(&TRAVEL).chain(&MARGINS).chain(&VALVES).map(|s| s.to_string()).collect();
         let columns = names.iter().map(|name| (0..7).map(|k| f(name, k as f64 * 0.5)).collect()).collect();
-        Trace { step: 0.5, names, columns }
+        Trace { step: 0.5, times: (0..7).map(|k| k as f64 * 0.5).collect(), names, columns }
     }
 
     #[test]

@@ -14,7 +14,7 @@ use std::process::Command;
 use std::time::Instant;
 
 use crate::archive::{FmuCrate, Standard, VALVE_CONTROLLER, VEHICLE_CARGO};
-use crate::cosim::{self, Fmu, Run, Trace, Value, SENSORS};
+use crate::cosim::{self, Clock, Fmu, RoadSource, Run, Start, Trace, Value, SENSORS};
 use crate::{paths, python, tasks, units, Result};
 use metrics::{Metrics, Pool, ACCELERATIONS, MARGINS, TRAVEL};
 use road::RoadClass;
@@ -80,14 +80,14 @@ impl Case {
     fn run(self, class: RoadClass, speed: f64, seed: u64, options: &Options) -> Run {
         let (truck, strategy) = match self {
             Case::Air(_, strategy) => (vec![], strategy),
-            Case::Leaf => (vec![("rearSuspension", Value::Integer(2))], 1),
+            Case::Leaf => (vec![("rearSuspension".into(), Value::Integer(2))], 1),
         };
         Run {
-            class,
-            speed,
-            seed,
+            road: RoadSource::Iso { class, speed, seed },
             truck,
-            controller: Some(vec![("strategy", Value::Integer(strategy))]),
+            controller: Some(vec![("strategy".into(), Value::Integer(strategy))]),
+            start: Start::Libcosim,
+            clock: Clock::Multiples,
             step: options.step,
             steps: options.steps,
         }
@@ -199,7 +199,7 @@ pub fn run(args: &[String]) -> Result<()> {
                 let mut pool = Pool::default();
                 for &seed in &options.seeds {
                     let run = case.run(class.parse()?, speed, seed, &options);
-                    let trace = cosim::simulate(&truck, Some(&controller), &run, &record)?;
+                    let trace = cosim::simulate(&truck, None, Some(&controller), &run, &record)?;
                     runs += 1;
                     pool.add(&trace);
                     if (class, speed) == TRACE_ROAD && seed == options.seeds[0] {
@@ -237,7 +237,7 @@ fn ssp_case(options: &Options, path: &Path) -> Result<()> {
     let truck = Fmu::load_packed(&VEHICLE_CARGO, &dir)?;
     let controller = Fmu::load_packed(&VALVE_CONTROLLER, &dir)?;
     let run = CASES[2].run("B".parse()?, 20.0, 1, options);
-    let trace = cosim::simulate(&truck, Some(&controller), &run, &recorded())?;
+    let trace = cosim::simulate(&truck, None, Some(&controller), &run, &recorded())?;
     let units: Vec<&str> = trace.names.iter().map(|name| units::of(name).unwrap_or("")).collect();
     let mut text = format!("time,{}\ns,{}\n", trace.names.join(","), units.join(","));
     for (k, t) in trace.times().into_iter().enumerate() {
@@ -322,11 +322,12 @@ mod tests {
         assert_eq!(CASES.last(), Some(&Case::Leaf));
         let options = parse(&[]).unwrap().unwrap();
         let leaf = Case::Leaf.run("B".parse().unwrap(), 10.0, 1, &options);
-        assert_eq!(leaf.truck, [("rearSuspension", Value::Integer(2))]);
+        assert_eq!(leaf.truck, [("rearSuspension".to_owned(), Value::Integer(2))]);
         assert_eq!(CASES[2], Case::Air("skyhook", 3), "--trace runs skyhook, the SSP's strategy");
         let skyhook = CASES[2].run("C".parse().unwrap(), 30.0, 2, &options);
-        assert_eq!((skyhook.truck.len(), skyhook.speed, skyhook.seed, skyhook.steps), (0, 30.0, 2, 48000));
-        assert_eq!(skyhook.controller, Some(vec![("strategy", Value::Integer(3))]));
+        assert_eq!((skyhook.truck.len(), skyhook.steps), (0, 48000));
+        assert_eq!(skyhook.road, RoadSource::Iso { class: "C".parse().unwrap(), speed: 30.0, seed: 2 });
+        assert_eq!(skyhook.controller, Some(vec![("strategy".to_owned(), Value::Integer(3))]));
         // Every signal the metrics read is recorded, once.
         let names = recorded();
         for name in ACCELERATIONS.iter().chain(&TRAVEL).chain(&MARGINS).chain(&SENSORS) {
