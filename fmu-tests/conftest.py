@@ -206,10 +206,62 @@ def set_by_name(slave, variables, values):
             if isinstance(value, str):
                 value = next(int(i.value) for i in v.declaredType.items if i.name == value)
             slave.setInteger([v.valueReference], [int(value)])
-        elif v.type in ("Integer", "Boolean", "String"):
+        elif v.type == "Integer":
+            slave.setInteger([v.valueReference], [int(value)])
+        elif v.type in ("Boolean", "String"):
             raise TypeError(f"{name}: type {v.type} not used by this harness")
         else:
             slave.setReal([v.valueReference], [float(value)])
+
+
+class Slave:
+    """fmpy's FMU2Slave of the packed FMU `fmu` (extracted into a folder of its own, removed by
+    close), initialized at t = 0 with the start values `start` and the inputs `inputs` by name;
+    `t` is the communication time, summed as fmpy sums it. For the tests that step a companion
+    (RoadProfile) by hand, alone or beside VehicleCargo; `slave` is fmpy's object."""
+
+    def __init__(self, fmu, start=None, inputs=None, name="slave"):
+        self.dir = tempfile.mkdtemp(prefix="slave-")
+        fmpy.extract(fmu, self.dir)
+        md = fmpy.read_model_description(self.dir)
+        self.variables = {v.name: v for v in md.modelVariables}
+        self.slave = FMU2Slave(guid=md.guid, unzipDirectory=self.dir, modelIdentifier=md.coSimulation.modelIdentifier,
+                               instanceName=name)
+        self.slave.instantiate()
+        self.t = 0.0
+        self.set(start or {})
+        self.slave.setupExperiment(startTime=0.0)
+        self.slave.enterInitializationMode()
+        self.set(inputs or {})
+        self.slave.exitInitializationMode()
+
+    def refs(self, names):
+        return [self.variables[n].valueReference for n in names]
+
+    def set(self, values):
+        set_by_name(self.slave, self.variables, values)
+
+    def get(self, names):
+        """The values of `names`, each read with its type's getter."""
+        integer = ("Integer", "Enumeration")
+        return [(self.slave.getInteger if self.variables[n].type in integer else self.slave.getReal)(self.refs([n]))[0]
+                for n in names]
+
+    def derivatives(self, names, order=1):
+        return self.slave.getRealOutputDerivatives(self.refs(names), [order] * len(names))
+
+    def set_derivatives(self, rates, order=1):
+        self.slave.setRealInputDerivatives(self.refs(rates), [order] * len(rates), [float(r) for r in rates.values()])
+
+    def step(self, h):
+        self.slave.doStep(currentCommunicationPoint=self.t, communicationStepSize=h)
+        self.t += h
+
+    def close(self):
+        try:
+            self.slave.freeInstance()
+        finally:
+            shutil.rmtree(self.dir, ignore_errors=True)
 
 
 @pytest.fixture(scope="session")

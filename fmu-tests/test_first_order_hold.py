@@ -5,9 +5,8 @@ closely than one that holds the road over each step (docs/validity.md measures i
 import numpy as np
 import pytest
 
-from conftest import packed
+from conftest import Slave, packed
 from studies import road_system as rs
-from studies.fmu_driver import FmuDriver
 from studies.road_system import QS
 
 SPEED = 20.0          # m/s: one 2 cm grid segment of the road per millisecond
@@ -24,7 +23,7 @@ def rates(road):
 
 
 def test_elevations_move_at_their_rates(fmus):
-    road = FmuDriver.started(fmus[0], dict(speed=17.0, road_class=3))
+    road = Slave(fmus[0], dict(speed=17.0, road_class=3))
     try:
         for _ in range(25):
             rate, before = rates(road), road.get(QS)
@@ -41,8 +40,8 @@ def test_elevations_move_at_their_rates(fmus):
 def cosimulate(fmus, h, steps, hold):
     """cargo2_acc_z every step of h: the road stepped first, its elevations (and, with
     hold='first', their rates as input derivatives) given to VehicleCargo for the step."""
-    road = FmuDriver.started(fmus[0], dict(speed=SPEED, road_class=3), name="road")
-    truck = FmuDriver.started(fmus[1], {}, inputs=dict(zip(QS, road.get(QS))), name="truck")
+    road = Slave(fmus[0], dict(speed=SPEED, road_class=3), name="road")
+    truck = Slave(fmus[1], {}, inputs=dict(zip(QS, road.get(QS))), name="truck")
     try:
         values = []
         for _ in range(steps):

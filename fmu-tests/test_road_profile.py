@@ -12,8 +12,7 @@ import scipy.signal
 from fmpy.validation import validate_fmu
 
 from studies import road_system as rs
-from conftest import fmutool_check, packed
-from studies.fmu_driver import FmuDriver
+from conftest import Slave, fmutool_check, packed
 from studies.road_system import QS
 
 N0, NC = 0.1, 0.011                    # ISO 8608 reference and docs/model.md's low cut-off, cycles/m
@@ -34,7 +33,7 @@ def fmu():
 def drive(fmu, start, steps, speeds=None, accelerations=None, read=QS + ("distance",)):
     """RoadProfile from t = 0 over the step sizes `steps`; speeds[k] (and its derivative
     accelerations[k]) set before step k. Returns (t_0..t_n, values (n + 1, len(read)))."""
-    road = FmuDriver.started(fmu, start)
+    road = Slave(fmu, start)
     try:
         rows, times = [road.get(read)], [0.0]
         for k, h in enumerate(steps):
@@ -129,7 +128,7 @@ def test_rear_is_the_front_delayed_by_the_wheelbase_at_constant_speed(fmu):
 def _split_replay(fmu, start, h, speeds, accelerations, splits):
     """Replays the speed schedule (held speeds with first-order-hold accelerations) with step j
     cut at the offsets splits[j]; returns q at each cut, in order."""
-    road = FmuDriver.started(fmu, start)
+    road = Slave(fmu, start)
     read = QS + ("distance",)
     out = []
     try:
@@ -251,8 +250,8 @@ def test_events_have_their_shapes_on_their_tracks(fmu):
 
 def test_fmu_state_round_trip_and_serialized_state_in_another_instance(fmu):
     start = {"speed": 25.0, "seed": 7, "road_class": 3, "event1_kind": 1, "event1_position": 30.0}
-    a = FmuDriver.started(fmu, start, name="a")
-    b = FmuDriver.started(fmu, {"seed": 99}, name="b")     # another road: the state must replace it all
+    a = Slave(fmu, start, name="a")
+    b = Slave(fmu, {"seed": 99}, name="b")     # another road: the state must replace it all
     try:
         def run(slave, n):
             rows = []

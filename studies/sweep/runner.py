@@ -1,4 +1,4 @@
-"""The worker side: one native run engine (or, to cross-check, one fmpy driver) per FMU and
+"""The worker side: one native run engine (or, to cross-check, one fmpy FMU2Slave) per FMU and
 worker thread, reused between runs (fmi2Reset).
 
 `FmuPlugin` (a Dask WorkerPlugin) carries the FMU archive and the engine program themselves, so
@@ -8,9 +8,9 @@ same). A task, `run_task(settings, spec)`, finds the worker's runners and return
 
 The native path (the default) hands the whole run to the engine (studies/engine.py): the road of
 the Rust road crate, the stepping loop and the metrics run there, and only the answer's numbers
-come back. The fmpy path (`--fmpy`) steps the FMU from here (studies/fmu_driver.py), on the same road
-(written out by the engine), and computes the metrics with numpy: the cross-check of the native
-path, row for row (fmu-tests/test_sweep.py).
+come back. The fmpy path (`--fmpy`) steps the FMU from here with fmpy's own FMU2Slave, as a user of
+fmpy would, on the same road (written out by the engine), and computes the metrics with numpy: the
+cross-check of the native path against fmpy, row for row (fmu-tests/test_sweep.py).
 """
 import os
 import pathlib
@@ -25,31 +25,66 @@ from typing import Any
 
 import fmpy
 import numpy as np
+from fmpy.fmi2 import FMU2Slave
 
 from ..engine import Case, Engine, EngineError, Road, read_f64
-from ..fmu_driver import FmuDriver, FmuError, value_of
 from .metrics import engine_request, native_metrics, psd_table, run_metrics
 
 INPUTS = ("q1", "q2", "q3", "q4")
 _PLUGINS: dict[str, Any] = {}          # fmu sha256 -> the FmuPlugin set up in this worker process
 
 
+class FmuError(RuntimeError):
+    """A start value the FMU cannot take, or a call of the fmpy path that the FMU refused."""
+
+
+def value_of(variable, value):
+    """`value` as the Python type of `variable`'s fmi2 type; an Enumeration also by item name."""
+    if variable.type == "Enumeration" and isinstance(value, str):
+        items = {item.name: int(item.value) for item in variable.declaredType.items}
+        if value not in items:
+            raise FmuError(f"{variable.name}: no item {value!r} (items: {', '.join(items)})")
+        return items[value]
+    return {"Real": float, "Integer": int, "Enumeration": int, "Boolean": bool, "String": str}[variable.type](value)
+
+
 class Runner:
-    """One FMU driver (studies/fmu_driver.py) of an extracted FMU, run after run."""
+    """fmpy's FMU2Slave of an extracted FMU, run after run (fmi2Reset between runs; a new instance
+    when reset fails): the fmpy path's stepping loop."""
 
     def __init__(self, unzipdir, instance_name="sweep"):
-        self.fmu = FmuDriver(unzipdir, instance_name)
+        self.dir, self.name = str(unzipdir), instance_name
+        md = fmpy.read_model_description(self.dir)
+        self.variables = {v.name: v for v in md.modelVariables}
+        self.guid, self.identifier = md.guid, md.coSimulation.modelIdentifier
+        self.slave: Any = None         # fmpy's FMU2Slave; None once closed
+        self.runs = 0                  # runs on the current instance
         self.busy = threading.Lock()   # held by a run: close() waits for it
+        self._instantiate()
 
-    @property
-    def runs(self):
-        """Runs on the current instance."""
-        return self.fmu.runs
+    def _instantiate(self):
+        self.slave = FMU2Slave(guid=self.guid, unzipDirectory=self.dir, modelIdentifier=self.identifier,
+                               instanceName=self.name)
+        self.slave.instantiate()
+        self.runs = 0
 
     def close(self):
         """Frees the instance (and unloads the library), after the run in progress if any."""
         with self.busy:
-            self.fmu.close()
+            slave, self.slave = self.slave, None
+            if slave is not None:
+                slave.freeInstance()
+
+    def _refs(self, names):
+        return [self.variables[n].valueReference for n in names]
+
+    def _set(self, values):
+        """Each start value with its type's setter."""
+        setters = {"Real": "setReal", "Integer": "setInteger", "Enumeration": "setInteger",
+                   "Boolean": "setBoolean", "String": "setString"}
+        for name, value in values.items():
+            v = self.variables[name]
+            getattr(self.slave, setters[v.type])([v.valueReference], [value_of(v, value)])
 
     def simulate(self, params, calculated, u, step, outputs, inputs=INPUTS):
         """(rows, copied, initial): rows[k] = outputs after step k, over which u[k] (the values
@@ -57,17 +92,43 @@ class Runner:
         at equilibrium for it). copied holds the values that `calculated` ({parameter:
         calculated parameter}) copied at initialization, initial the outputs after it.
 
-        The call sequence is that of fmpy.simulate_fmu and conftest.run_fmu, preceded by
-        fmi2Reset from the second run on."""
+        The call sequence is that of fmpy.simulate_fmu and conftest.run_fmu (t summed step by
+        step as fmpy sums it), preceded by fmi2Reset from the second run on."""
         with self.busy:
-            if self.fmu.closed:
+            if self.slave is None:
                 raise FmuError("the instance was freed (the sweep's plugin was removed)")
-            fmu = self.fmu
-            fmu.reset()
-            copied = fmu.initialize(params, dict(zip(inputs, u[0])), calculated)
-            initial = np.array(fmu.get(outputs))
-            rows = fmu.hold(u, inputs, outputs, step)
-            fmu.terminate()
+            if self.runs:
+                try:
+                    self.slave.reset()
+                except Exception:      # noqa: BLE001 - fmpy raises a plain Exception on a refused call
+                    self.slave.freeInstance()
+                    self._instantiate()
+            self.runs += 1
+            slave, ins, outs = self.slave, self._refs(inputs), self._refs(outputs)
+            t, where = 0.0, "in initialization"
+            try:
+                self._set(params)
+                slave.setupExperiment(startTime=0.0)
+                slave.enterInitializationMode()
+                copied = {}
+                for name, source in calculated.items():
+                    copied[name] = slave.getReal(self._refs([source]))[0]
+                    slave.setReal(self._refs([name]), [copied[name]])
+                slave.setReal(ins, [float(x) for x in u[0]])
+                slave.exitInitializationMode()
+                initial = np.array(slave.getReal(outs))
+                rows = np.empty((len(u), len(outputs)))
+                for k, held in enumerate(np.asarray(u, float).tolist()):
+                    where = f"at t = {t:.6g} s"
+                    slave.setReal(ins, held)
+                    slave.doStep(t, step)
+                    t += step
+                    rows[k] = slave.getReal(outs)
+                slave.terminate()
+            except FmuError:
+                raise
+            except Exception as error:   # noqa: BLE001 - fmpy raises FMICallException or a plain Exception
+                raise FmuError(f"fmpy, {where}: {error}") from None
             return rows, copied, initial
 
 
