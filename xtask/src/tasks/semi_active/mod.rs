@@ -240,7 +240,7 @@ fn ssp_case(options: &Options, path: &Path) -> Result<()> {
     let trace = cosim::simulate(&truck, None, Some(&controller), &run, &recorded())?;
     let units: Vec<&str> = trace.names.iter().map(|name| units::of(name).unwrap_or("")).collect();
     let mut text = format!("time,{}\ns,{}\n", trace.names.join(","), units.join(","));
-    for (k, t) in trace.times().into_iter().enumerate() {
+    for (k, t) in trace.times().iter().enumerate() {
         let row: Vec<String> = trace.columns.iter().map(|column| format!("{:e}", column[k])).collect();
         text += &format!("{t:e},{}\n", row.join(","));
     }
@@ -262,7 +262,7 @@ fn trace_csv(traces: &[(Case, Trace)]) -> String {
     }
     text += &format!("\n{units}\n");
     let Some((_, first)) = traces.first() else { return text };
-    for (k, t) in first.times().into_iter().enumerate() {
+    for (k, &t) in first.times().iter().enumerate() {
         if !(TRACE_WINDOW.0..=TRACE_WINDOW.1).contains(&t) {
             continue;
         }
