@@ -85,6 +85,7 @@ class Case:
     steps: int
     outputs: Sequence[str]
     inputs: Road | str | None = None     # a road, or a file of (steps, 4) little-endian f64
+    hold: str = "zero"                   # or "linear": the inputs linear over each step (input derivatives)
     skip: int = 0
     starts: Sequence[tuple[str, str, Any]] = ()      # (kind: real|integer|boolean, name, value)
     copies: Sequence[tuple[str, str]] = ()           # (parameter, calculated parameter)
@@ -113,6 +114,8 @@ class Case:
                 lines.append(f"enveloping {r.enveloping}")
         elif self.inputs is not None:
             lines.append(f"inputs {_path_word(self.inputs)}")
+        if self.hold != "zero":
+            lines.append(f"hold {self.hold}")
         if self.psd:
             lines.append(f"psd {self.segment} " + " ".join(self.psd))
         if self.keep_psd:

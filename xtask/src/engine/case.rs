@@ -32,6 +32,30 @@ pub enum Inputs {
     Table(Vec<[f64; 4]>),
 }
 
+/// How the inputs move between the communication points t_k and t_k+1.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Hold {
+    /// q(t_k) held over step k, as the SSP masters hold a connection.
+    #[default]
+    Zero,
+    /// q(t_k) and the slope (q(t_k+1) − q(t_k))/h through fmi2SetRealInputDerivatives: the
+    /// road linear over the step (a first-order hold), so that a bump crossed within a few
+    /// steps is no staircase. Needs the inputs at t_n too: a road, or a table of steps + 1 rows.
+    Linear,
+}
+
+impl std::str::FromStr for Hold {
+    type Err = String;
+
+    fn from_str(word: &str) -> Result<Hold, String> {
+        match word {
+            "zero" => Ok(Hold::Zero),
+            "linear" => Ok(Hold::Linear),
+            other => Err(format!("{other:?} is no hold: zero or linear")),
+        }
+    }
+}
+
 /// One run.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Case {
@@ -47,6 +71,7 @@ pub struct Case {
     /// the calculated one's value (e.g. P10 to P10_static), reported in `Outcome::copied`.
     pub copies: Vec<(String, String)>,
     pub inputs: Inputs,
+    pub hold: Hold,
     pub analysis: Analysis,
     /// Keep every row of outputs (and the inputs) in the outcome.
     pub keep_series: bool,
@@ -71,6 +96,7 @@ impl Case {
             starts: Vec::new(),
             copies: Vec::new(),
             inputs,
+            hold: Hold::Zero,
             analysis: Analysis::default(),
             keep_series: false,
             write_inputs: None,

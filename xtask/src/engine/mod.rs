@@ -8,7 +8,8 @@
 //! The call sequence is the one of fmpy.simulate_fmu, preceded by fmi2Reset from the second
 //! run of an instance on: start values, fmi2SetupExperiment(0), fmi2EnterInitializationMode,
 //! copies of calculated parameters, the inputs of step 0, fmi2ExitInitializationMode, then per
-//! step k: inputs u[k], fmi2DoStep(t_k, h), outputs (row k, at t_{k+1}).
+//! step k: inputs u[k] (with `Hold::Linear` also their slopes to u[k + 1], through
+//! fmi2SetRealInputDerivatives), fmi2DoStep(t_k, h), outputs (row k, at t_{k+1}).
 
 mod analysis;
 pub mod case;
@@ -20,6 +21,6 @@ pub mod spectral;
 pub mod surface;
 
 pub use analysis::{Analysis, OutputMetrics};
-pub use case::{Case, Inputs, RoadCase, Value};
+pub use case::{Case, Hold, Inputs, RoadCase, Value};
 pub use run::{Engine, OutOfRange, Outcome};
 pub use surface::Surface;

@@ -99,6 +99,7 @@ fn apply(case: &mut Case, keyword: &str, args: &[&str]) -> Result<(), String> {
         ("event", words) => road(case)?.surface.events.push(surface::event(words)?),
         ("enveloping", words) => road(case)?.surface.cam = surface::enveloping(words)?,
         ("inputs", [path]) => case.inputs = Inputs::Table(read_rows(path)?),
+        ("hold", _) => case.hold = one()?.parse()?,
         ("psd", [segment, names @ ..]) => {
             case.analysis.segment = count(segment)?;
             case.analysis.psd = output_indices(case, names)?;
@@ -247,6 +248,7 @@ fn string(text: &str) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::engine::Hold;
     use road::Coherence;
 
     fn lines(text: &str) -> impl Iterator<Item = std::io::Result<String>> + '_ {
@@ -257,7 +259,7 @@ mod tests {
     fn a_case_is_read_up_to_run() {
         let text = "case a7\nstep 0.0025\nsteps 400\nskip 40\noutputs floor_acc_z h_rl\nreal RF 2e6\n\
                     integer rearSuspension 2\ncopy P10 P10_static\nroad C 3 25 0.5 6.5\npsd 256 floor_acc_z\n\
-                    band 1 20\npeaks 0.5 30 0.1\nrun\ncase b\n";
+                    band 1 20\npeaks 0.5 30 0.1\nhold linear\nrun\ncase b\n";
         let mut input = lines(text);
         let case = read_case(&mut input).unwrap().unwrap();
         assert_eq!(case.id, "a7");
@@ -268,6 +270,7 @@ mod tests {
         assert_eq!((road.class.to_string(), road.seed, road.speed, road.wheelbase), ("C".into(), 3, 25.0, Some(6.5)));
         assert_eq!((case.analysis.psd, case.analysis.segment, case.analysis.bands), (vec![0], 256, vec![(1.0, 20.0)]));
         assert_eq!(case.analysis.peaks, Some(PeakSearch { band: (0.5, 30.0), share: 0.1 }));
+        assert_eq!(case.hold, Hold::Linear);
         assert!(read_case(&mut input).unwrap_err().error.contains("no `run`"));
         let text = "case e\noutputs a\nroad B 1 20 0\nevent block 5 0.3 0.12 left\nevent bump 9 0.5 0.05\nenveloping tandem-cam\nrun\n";
         let Inputs::Road(road) = read_case(&mut lines(text)).unwrap().unwrap().inputs else { panic!("no road") };
@@ -298,6 +301,8 @@ mod tests {
             "peaks 0.5 30",
             "bogus 1",
             "boolean x 1",
+            "hold cubic",
+            "hold",
         ] {
             let text = format!("case c\noutputs a\n{bad}\nsteps 2\nrun\ncase d\nrun\n");
             let mut input = lines(&text);

@@ -9,7 +9,7 @@ use std::rc::Rc;
 
 use super::roads::Roads;
 use super::spectral::Spectral;
-use super::{Case, Inputs, OutputMetrics};
+use super::{Case, Hold, Inputs, OutputMetrics};
 use crate::cosim::Fmu;
 use crate::host::Instance;
 use crate::Result;
@@ -138,7 +138,7 @@ impl<'fmu> Engine<'fmu> {
         self.fresh()?;
         let (instance, roads) = (self.instance.as_mut().expect("made fresh"), &mut self.roads);
         let copied = enter_initialization(fmu, instance, case)?;
-        let source = InputSource::new(&case.inputs, case.steps, case.step, roads, || {
+        let source = InputSource::new(&case.inputs, case.hold, case.steps, case.step, roads, || {
             let mut axles = [0.0; 2];
             let status = instance.get_real(&fmu.vrs(&["L1", "L2"])?, &mut axles);
             instance.check(status, "fmi2GetReal(L1, L2)")?;
@@ -159,6 +159,7 @@ impl<'fmu> Engine<'fmu> {
         let mut columns = vec![Vec::with_capacity(case.steps); outputs.len()];
         let mut y = vec![0.0; output_vrs.len()];
         let mut codes = Vec::with_capacity(if monitored.is_some() { case.steps } else { 0 });
+        let orders = [1; 4];
         for k in 0..case.steps {
             let t = k as f64 * case.step;
             if k > 0 {
@@ -169,6 +170,13 @@ impl<'fmu> Engine<'fmu> {
             }
             let status = instance.set_real(&road_vrs, &q[..road_vrs.len()]);
             instance.check(status, format_args!("fmi2SetReal(q1..q4) at t = {t}"))?;
+            if case.hold == Hold::Linear {
+                let next = source.at(k + 1);
+                let slopes: [f64; 4] = std::array::from_fn(|i| (next[i] - q[i]) / case.step);
+                let n = road_vrs.len();
+                let status = instance.set_real_input_derivatives(&road_vrs, &orders[..n], &slopes[..n]);
+                instance.check(status, format_args!("fmi2SetRealInputDerivatives(q1..q4) at t = {t}"))?;
+            }
             let status = instance.do_step(t, case.step);
             instance.check(status, format_args!("fmi2DoStep at t = {t}"))?;
             let status = instance.get_real(&output_vrs, &mut y);
@@ -212,12 +220,16 @@ enum InputSource<'a> {
 impl<'a> InputSource<'a> {
     fn new(
         inputs: &'a Inputs,
+        hold: Hold,
         steps: usize,
         step: f64,
         roads: &mut Roads,
         wheelbase: impl FnOnce() -> Result<f64>,
     ) -> Result<InputSource<'a>> {
         Ok(match inputs {
+            Inputs::None if hold == Hold::Linear => {
+                return Err("hold linear moves the road inputs, and this case has none (no road or inputs line)".into())
+            }
             Inputs::None => InputSource::None,
             Inputs::Road(spec) => {
                 if !(spec.speed.is_finite() && spec.speed > 0.0) {
@@ -238,8 +250,11 @@ impl<'a> InputSource<'a> {
                 InputSource::Road(roads.inputs(spec, wheelbase, step, steps))
             }
             Inputs::Table(rows) => {
-                if rows.len() < steps.max(1) {
-                    return Err(format!("{} input rows for {steps} steps", rows.len()).into());
+                // A linear hold's last step also needs the row at its end, t_n.
+                let needed = if hold == Hold::Linear { steps + 1 } else { steps.max(1) };
+                if rows.len() < needed {
+                    let why = if hold == Hold::Linear { " (a linear hold needs the inputs at t_n too)" } else { "" };
+                    return Err(format!("{} input rows for {steps} steps{why}", rows.len()).into());
                 }
                 InputSource::Table(rows)
             }
