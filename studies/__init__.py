@@ -7,7 +7,7 @@ sweeps' `--fmpy` path on fmpy's FMU2Slave).
 - `engine`: the client of `xtask engine serve` (docs/sweeps.md, "The run engine");
 - `sweep`: parameter sweeps on Dask (`python -m studies.sweep CONFIG`, docs/sweeps.md);
 - `paper`: the studies of the paper (`python -m studies.paper`, docs/validation.md);
-- `bump`: the speed-bump study (`python -m studies.bump`, docs/bump.md);
+- `bump`: the speed-bump study on the engine (`python -m studies.bump`, docs/bump.md);
 - `liftoff`: the lift-off study of the nonlinear mode (`python -m studies.liftoff`, docs/liftoff.md);
 - `road_system`, `loop_system`: the SSP systems in fmpy and libcosim, against the Rust master (`cargo xtask ssp`);
 - `signals`: test signals and phasor fits shared by the studies and the tests.
