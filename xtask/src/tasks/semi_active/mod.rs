@@ -37,8 +37,9 @@ options:
   --no-figures    tables only
   --trace FILE    instead of the study: one run of target/ssp/semi_active.ssp's case (class B,
                   20 m/s, seed 1, skyhook) with the FMUs as packed (nothing is built), its
-                  time series to FILE as CSV (fmu-tests/test_semi_active.py compares it with
-                  libcosim running the SSP)";
+                  time series to FILE as CSV: time, the recorded signals and (since
+                  2026-12-24) the road q1..q4 the truck holds from each point
+                  (fmu-tests/test_semi_active.py compares it with libcosim running the SSP)";
 
 /// The road classes and speeds (m/s) of the study.
 const CLASSES: [&str; 2] = ["B", "C"];
