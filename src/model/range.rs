@@ -162,8 +162,8 @@ impl Monitor {
 
     /// What to tell the user at the current point: each failing condition not reported before,
     /// with the element and the value that fail it (then it is reported).
-    pub fn news(&mut self, sim: &Simulation, q: &Inputs, q_rate: &Inputs) -> Vec<String> {
-        let new = self.code(sim, q, q_rate) & !self.reported;
+    pub fn news(&mut self, code: u32, sim: &Simulation, q: &Inputs, q_rate: &Inputs) -> Vec<String> {
+        let new = code & !self.reported;
         if new == 0 {
             return Vec::new();
         }

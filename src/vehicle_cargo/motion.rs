@@ -52,12 +52,15 @@ pub(super) const TEMPERATURES: [u32; 4] = [vr::T1_RL, vr::T2_RL, vr::T1_RR, vr::
 const STOP_FORCES: [u32; 4] = [vr::STOP_FORCE_FL, vr::STOP_FORCE_FR, vr::STOP_FORCE_RL, vr::STOP_FORCE_RR];
 
 /// Which values are computed together, when one of them is first read at a point: the
-/// accelerations (what a step is usually read for), the other outputs, the locals.
+/// accelerations (what a step is usually read for), the other outputs, the locals, and
+/// `out_of_range` (which the step's own range check leaves current: a master that reads it
+/// with the accelerations pays for neither the check again nor the other outputs).
 #[derive(Clone, Copy, PartialEq)]
 pub(super) enum Group {
     Accelerations,
     Sensors,
     Locals,
+    Range,
     /// Computed when read (inputs, parameters): no cache.
     Other,
 }
@@ -80,6 +83,7 @@ pub(super) const GROUPS: [Group; VARIABLES.len()] = {
         k += 1;
     }
     groups[vr::FLOOR_CARGO_ACC_Z as usize] = Group::Accelerations;
+    groups[vr::OUT_OF_RANGE as usize] = Group::Range;
     groups
 };
 
@@ -90,7 +94,7 @@ pub(super) struct Motion {
     /// once, so that reading outputs does not allocate).
     pub(super) observed: Vec<f64>,
     /// Which groups in `observed` are those of the current point, by `Group as usize`.
-    pub(super) valid: [bool; 3],
+    pub(super) valid: [bool; 4],
     /// Whether the mode holds at the current point, and what of it has been logged (once per
     /// condition per run: a restored FMU state keeps it, a serialized one starts afresh).
     monitor: Monitor,
@@ -110,7 +114,7 @@ impl Motion {
     fn on(mut sim: Simulation, drive: &Drive) -> ModelResult<Motion> {
         sim.set_valves(drive.valves).map_err(describe)?;
         let monitor = Monitor::new(&sim);
-        Ok(Motion { monitor, sim, observed: vec![f64::NAN; VARIABLES.len()], valid: [false; 3] })
+        Ok(Motion { monitor, sim, observed: vec![f64::NAN; VARIABLES.len()], valid: [false; 4] })
     }
 
     /// A saved run as [`Motion::write`] wrote it, restored as it was: the state is read, not
@@ -130,7 +134,7 @@ impl Motion {
     }
 
     pub(super) fn invalidate(&mut self) {
-        self.valid = [false; 3];
+        self.valid = [false; 4];
     }
 
     /// Replaces the simulation's state; the values of the point are then recomputed.
@@ -153,7 +157,7 @@ impl Motion {
 
     /// `observed` with every output and local of the current point.
     pub(super) fn observe(&mut self, drive: &Drive) -> &[f64] {
-        for group in [Group::Accelerations, Group::Sensors, Group::Locals] {
+        for group in [Group::Accelerations, Group::Sensors, Group::Locals, Group::Range] {
             self.compute(group, drive);
         }
         &self.observed
@@ -173,6 +177,7 @@ impl Motion {
         match group {
             Group::Accelerations => self.accelerations(drive),
             Group::Sensors => self.sensors(drive),
+            Group::Range => self.observed[vr::OUT_OF_RANGE as usize] = self.range_code(drive) as f64,
             _ => self.locals(drive),
         }
         self.valid[group as usize] = true;
@@ -191,7 +196,6 @@ impl Motion {
     /// The outputs a vehicle subsystem reads besides accelerations (docs/model.md, "Ports").
     fn sensors(&mut self, drive: &Drive) {
         let sim = &self.sim;
-        let out_of_range = self.monitor.code(sim, &drive.inputs, &drive.road_rate());
         let values = &mut self.observed;
         let corners = [
             (COMPRESSIONS, sim.compressions()),
@@ -218,7 +222,11 @@ impl Motion {
             values[vr as usize] = margin;
         }
         values[vr::SEAT_ACC_Z_WK as usize] = sim.weighted_seat_acceleration();
-        values[vr::OUT_OF_RANGE as usize] = out_of_range as f64;
+    }
+
+    /// The conditions of the mode's range that fail at the current point (`out_of_range`).
+    fn range_code(&self, drive: &Drive) -> u32 {
+        self.monitor.code(&self.sim, &drive.inputs, &drive.road_rate())
     }
 
     /// The displacements and velocities, and the other states and derivatives that are locals
@@ -335,7 +343,11 @@ impl Motion {
     }
 
     /// The conditions of the mode's range that fail here for the first time in the run.
+    /// The point's `out_of_range` is then current.
     pub(super) fn news(&mut self, drive: &Drive) -> Vec<String> {
-        self.monitor.news(&self.sim, &drive.inputs, &drive.road_rate())
+        let code = self.range_code(drive);
+        self.observed[vr::OUT_OF_RANGE as usize] = code as f64;
+        self.valid[Group::Range as usize] = true;
+        self.monitor.news(code, &self.sim, &drive.inputs, &drive.road_rate())
     }
 }

@@ -145,6 +145,33 @@ fn fmi3_do_step_warns_once_with_fmi3_warning() {
     assert_eq!(fmu.get(&[vr("out_of_range")]), (raw_fmu3::OK, vec![2.0]));
 }
 
+/// `out_of_range` after a step is the step's own range check, kept for the point: inputs set
+/// after the step make it the check of the new point (the tyre's load follows its road input),
+/// which agrees with the wheel load read there.
+#[test]
+fn out_of_range_follows_inputs_set_after_the_step() {
+    let (_, api) = raw::open_with::<Api3>(common::cdylib()).unwrap_or_else(|e| panic!("{e}"));
+    let name = std::ffi::CString::new("range-inputs").unwrap();
+    let token = std::ffi::CString::new(GUID).unwrap();
+    let fmu = raw_fmu3::RawFmu3::co_simulation(api, &name, &token, false).unwrap_or_else(|log| panic!("{log:?}"));
+    fmu.initialize();
+    let tyre = Condition::TyreLiftOff.bit() as f64;
+    let lifted = || {
+        let (status, v) = fmu.get(&[vr("out_of_range"), vr("wheel_load_fl"), vr("static_wheel_load_fl")]);
+        assert_eq!(status, raw_fmu3::OK);
+        let lifted = v[0] == tyre;
+        assert_eq!(lifted, v[1] + v[2] <= 0.0, "out_of_range {} against the load {} + {}", v[0], v[1], v[2]);
+        lifted
+    };
+    assert_eq!(fmu.set(&INPUTS.map(vr), &DROP), raw_fmu3::OK);
+    assert_eq!(fmu.step(0.0, H).0, 1, "fmi3Warning expected: {:?}", fmu.log());
+    assert!(lifted(), "on the drop");
+    assert_eq!(fmu.set(&INPUTS.map(vr), &[0.0; 4]), raw_fmu3::OK);
+    assert!(!lifted(), "back on the level road, the wheel barely moved");
+    assert_eq!(fmu.set(&INPUTS.map(vr), &DROP), raw_fmu3::OK);
+    assert!(lifted(), "on the drop again");
+}
+
 /// FMI 2.0 Model Exchange: the completed integrator step at the point over the drop returns
 /// fmi2Warning, asks for no event, and names fmi2CompletedIntegratorStep and the time.
 #[test]

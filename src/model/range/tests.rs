@@ -2,6 +2,12 @@ use super::*;
 use crate::model::params::{Integrator, Params};
 use crate::model::state_space::{pressure_state, PRESSURE_UNIT};
 
+/// The monitor's news at the current point, with the code it checks there.
+fn news(monitor: &mut Monitor, sim: &Simulation, q: &Inputs, q_rate: &Inputs) -> Vec<String> {
+    let code = monitor.code(sim, q, q_rate);
+    monitor.news(code, sim, q, q_rate)
+}
+
 fn linear() -> Simulation {
     Simulation::at_equilibrium(Params::default(), &Inputs::zeros()).unwrap()
 }
@@ -41,7 +47,7 @@ fn a_raised_layer_lifts_its_cushion_off() {
     assert_eq!(code(&sim, &Inputs::zeros()), 0);
     let sim = moved(linear(), &[(dof::CARGO2_Z, 1.01 * statics[1])]);
     assert_eq!(code(&sim, &Inputs::zeros()), Condition::CushionLiftOff.bit());
-    let news = Monitor::new(&sim).news(&sim, &Inputs::zeros(), &Inputs::zeros());
+    let news = news(&mut Monitor::new(&sim), &sim, &Inputs::zeros(), &Inputs::zeros());
     assert!(news.len() == 1 && news[0].contains("cushion2_margin = -0.06 mm"), "{news:?}");
 }
 
@@ -54,7 +60,7 @@ fn a_road_falling_away_unloads_the_tyre() {
     let q = Inputs::new(-1.01 * deflection, 0.0, 0.0, 0.0);
     assert_eq!(code(&sim, &Inputs::new(-0.99 * deflection, 0.0, 0.0, 0.0)), 0);
     assert_eq!(code(&sim, &q), Condition::TyreLiftOff.bit());
-    let news = Monitor::new(&sim).news(&sim, &q, &Inputs::zeros());
+    let news = news(&mut Monitor::new(&sim), &sim, &q, &Inputs::zeros());
     assert!(news[0].contains("wheel_load_fl + static_wheel_load_fl = -"), "{news:?}");
 }
 
@@ -65,7 +71,7 @@ fn large_angles_are_out_of_range_in_both_modes() {
         assert_eq!(code(&sim, &Inputs::zeros()) & Condition::LargeAngle.bit(), 0);
         let sim = moved(sim, &[(dof::BODY_ROLL, -0.101)]);
         assert_ne!(code(&sim, &Inputs::zeros()) & Condition::LargeAngle.bit(), 0);
-        let news = Monitor::new(&sim).news(&sim, &Inputs::zeros(), &Inputs::zeros());
+        let news = news(&mut Monitor::new(&sim), &sim, &Inputs::zeros(), &Inputs::zeros());
         assert!(news.iter().any(|n| n.contains("body_roll = -0.101 rad")), "{news:?}");
     }
 }
@@ -83,7 +89,7 @@ fn a_corner_past_its_clearance_reaches_an_end_stop() {
     for (h, side) in [(0.071, "bump clearance of 70 mm"), (-0.071, "rebound clearance of 70 mm")] {
         let (sim, q) = at(h);
         assert_eq!(code(&sim, &q), Condition::EndStop.bit(), "h_rl = {h}");
-        let news = Monitor::new(&sim).news(&sim, &q, &Inputs::zeros());
+        let news = news(&mut Monitor::new(&sim), &sim, &q, &Inputs::zeros());
         let value = format!("h_rl = {:+.1} mm, past its {side}", 1e3 * h);
         assert!(news.len() == 1 && news[0].contains(&value), "{value}: {news:?}");
     }
@@ -117,10 +123,10 @@ fn each_condition_is_reported_once() {
     let expected = Condition::LargeAngle.bit() | Condition::CushionLiftOff.bit();
     assert_eq!(monitor.code(&sim, &Inputs::zeros(), &Inputs::zeros()), expected);
     assert_eq!(Condition::of(expected).collect::<Vec<_>>(), [Condition::CushionLiftOff, Condition::LargeAngle]);
-    assert_eq!(monitor.news(&sim, &Inputs::zeros(), &Inputs::zeros()).len(), 2);
-    assert!(monitor.news(&sim, &Inputs::zeros(), &Inputs::zeros()).is_empty());
+    assert_eq!(news(&mut monitor, &sim, &Inputs::zeros(), &Inputs::zeros()).len(), 2);
+    assert!(news(&mut monitor, &sim, &Inputs::zeros(), &Inputs::zeros()).is_empty());
     let sim = moved(sim, &[(pressure_state(0), 0.5)]);
-    let news = monitor.news(&sim, &Inputs::zeros(), &Inputs::zeros());
+    let news = news(&mut monitor, &sim, &Inputs::zeros(), &Inputs::zeros());
     assert!(news.len() == 1 && news[0].contains("p1_rl = 1070 kPa"), "{news:?}");
 }
 
