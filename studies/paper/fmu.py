@@ -109,32 +109,31 @@ class Fmu:
         """(steps, len(read)) on the road crate's `road`, row k read after step k as in `run`."""
         return self._series("road-series", start, road, h, steps, read)[1]
 
-    def road_trace(self, start: Mapping[str, Any], road: Road, h: float, steps: int, read: Sequence[str],
-                   hold: str = "zero") -> tuple[np.ndarray, np.ndarray]:
-        """On the road crate's `road`, with the road held ("zero") or linear ("linear") over each
-        step: (steps + 1, len(read)), `read` at t_0 (after initialization) and after every step,
-        and (steps + 1, 4), the road at t_0..t_steps. The engine writes the inputs set at the start
-        of each step, so it runs one step more, whose outputs are left out."""
-        answer, rows, q = self._series("road-trace", start, road, h, steps + 1, read, hold, with_inputs=True)
-        assert q is not None
-        return np.vstack([answer["initial"], rows[:steps]]), q
+    def trace(self, start: Mapping[str, Any], q: np.ndarray, h: float, read: Sequence[str]) -> np.ndarray:
+        """(n + 1, len(read)): `read` at t_0 (after initialization) and after each of the n steps
+        over which the road is linear from q[k] to q[k + 1] (`hold linear`), q the (n + 1, 4)
+        road at t_0..t_n."""
+        inputs = self._table(np.asarray(q, float).reshape(-1, 4))
+        try:
+            answer, rows = self._series("trace", start, inputs, h, len(q) - 1, read, hold="linear")
+            return np.vstack([answer["initial"], rows])
+        finally:
+            os.unlink(inputs)
 
     def _series(self, what: str, start: Mapping[str, Any], inputs: Road | str, h: float, steps: int,
-                read: Sequence[str], hold: str = "zero",
-                with_inputs: bool = False) -> tuple[dict[str, Any], np.ndarray, np.ndarray | None]:
-        """The engine's answer and every output in `read` after every step (with_inputs: also
-        the inputs set at the start of every step), through files the engine writes."""
+                read: Sequence[str], hold: str = "zero") -> tuple[dict[str, Any], np.ndarray]:
+        """The engine's answer and every output in `read` after every step, through a file the
+        engine writes."""
         starts, copies = self._starts(start)
-        series, held = self._file("series"), self._file("held") if with_inputs else None
+        series = self._file("series")
         case = Case(id=what, step=h, steps=steps, outputs=list(read), inputs=inputs, hold=hold, starts=starts,
-                    copies=copies, write_series=series, write_inputs=held)
+                    copies=copies, write_series=series)
         try:
             answer = self._engine().run(case)
-            return answer, read_f64(series, len(read)), None if held is None else read_f64(held, 4)
+            return answer, read_f64(series, len(read))
         finally:
-            for path in (series, held):
-                if path is not None and os.path.exists(path):
-                    os.unlink(path)
+            if os.path.exists(series):
+                os.unlink(series)
 
     def road(self, start: Mapping[str, Any], road: Road, h: float, steps: int, skip: int,
              segment: int) -> dict[str, Any]:
