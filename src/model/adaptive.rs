@@ -79,7 +79,8 @@ pub struct Stats {
     pub events: usize,
 }
 
-/// Buffers kept between calls (stepping does not allocate) and the step size to try next.
+/// Buffers kept between calls (stepping does not allocate after the first call) and the step
+/// size to try next.
 #[derive(Clone, Debug)]
 pub struct Work {
     k: [DVector<f64>; 7],
@@ -100,6 +101,15 @@ impl Work {
             eval: DVector::zeros(n),
             next_dt: 0.0,
             stats: Stats::default(),
+        }
+    }
+
+    /// Buffers for `n` states, kept once made: a simulation holds a `Work::new(0)` whatever its
+    /// integrator, so that one that never steps adaptively (the exact and RK4 runs, their FMU
+    /// states) carries none of the 3 KiB of them.
+    fn fit(&mut self, n: usize) {
+        if self.start.len() != n {
+            *self = Work { next_dt: self.next_dt, stats: self.stats, ..Work::new(n) };
         }
     }
 }
@@ -225,6 +235,7 @@ pub fn stability_step(params: &Params) -> Option<f64> {
 /// event functions. Refuses (state left at the last accepted point, Err) when it would take
 /// more than [`MAX_STEPS`] or when the step size underflows.
 pub fn advance<S: Ode>(sys: &S, x: &mut DVector<f64>, t0: f64, h: f64, rtol: f64, w: &mut Work) -> Result<(), String> {
+    w.fit(x.len());
     let m = sys.event_count();
     assert!(m <= MAX_EVENTS);
     let (mut before, mut after) = ([0.0; MAX_EVENTS], [0.0; MAX_EVENTS]);

@@ -89,7 +89,7 @@ impl Simulation {
             x,
             scratch: DVector::zeros(n),
             stages: Stages::new(n),
-            work: Work::new(n),
+            work: Work::new(0),
             exact: Vec::with_capacity(CACHED_DISCRETIZATIONS),
             weighting: Vec::with_capacity(CACHED_DISCRETIZATIONS),
         }
