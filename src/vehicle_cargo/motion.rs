@@ -177,7 +177,10 @@ impl Motion {
         match group {
             Group::Accelerations => self.accelerations(drive),
             Group::Sensors => self.sensors(drive),
-            Group::Range => self.observed[vr::OUT_OF_RANGE as usize] = self.range_code(drive) as f64,
+            Group::Range => {
+                let code = self.monitor.code(&self.sim, &drive.inputs, &drive.road_rate());
+                self.observed[vr::OUT_OF_RANGE as usize] = code as f64;
+            }
             _ => self.locals(drive),
         }
         self.valid[group as usize] = true;
@@ -222,11 +225,6 @@ impl Motion {
             values[vr as usize] = margin;
         }
         values[vr::SEAT_ACC_Z_WK as usize] = sim.weighted_seat_acceleration();
-    }
-
-    /// The conditions of the mode's range that fail at the current point (`out_of_range`).
-    fn range_code(&self, drive: &Drive) -> u32 {
-        self.monitor.code(&self.sim, &drive.inputs, &drive.road_rate())
     }
 
     /// The displacements and velocities, and the other states and derivatives that are locals
@@ -345,9 +343,7 @@ impl Motion {
     /// The conditions of the mode's range that fail here for the first time in the run.
     /// The point's `out_of_range` is then current.
     pub(super) fn news(&mut self, drive: &Drive) -> Vec<String> {
-        let code = self.range_code(drive);
-        self.observed[vr::OUT_OF_RANGE as usize] = code as f64;
-        self.valid[Group::Range as usize] = true;
+        let code = self.value(Group::Range, vr::OUT_OF_RANGE, drive) as u32;
         self.monitor.news(code, &self.sim, &drive.inputs, &drive.road_rate())
     }
 }
