@@ -30,19 +30,27 @@ pub fn transform(re: &mut [f64], im: &mut [f64], twiddles: &[(f64, f64)], invers
         }
     }
     let sign = if inverse { -1.0 } else { 1.0 };
+    // A stage's twiddles side by side (every stride-th of the table, sin signed), and each
+    // block's halves as slices of the same length: the butterflies, most of a Welch PSD's time,
+    // check no index and read nothing strided (half the instructions of indexing the table; the
+    // same arithmetic, so the same bits).
+    let (mut cos, mut sin) = (vec![0.0; n / 2], vec![0.0; n / 2]);
     let mut len = 2;
     while len <= n {
         let (half, stride) = (len / 2, n / len);
-        for start in (0..n).step_by(len) {
+        for (k, &(c, s)) in twiddles.iter().step_by(stride).enumerate() {
+            (cos[k], sin[k]) = (c, sign * s);
+        }
+        let (cos, sin) = (&cos[..half], &sin[..half]);
+        for (re, im) in re.chunks_exact_mut(len).zip(im.chunks_exact_mut(len)) {
+            let ((re_a, re_b), (im_a, im_b)) = (re.split_at_mut(half), im.split_at_mut(half));
+            let (re_b, im_a, im_b) = (&mut re_b[..half], &mut im_a[..half], &mut im_b[..half]);
             for k in 0..half {
-                let (cos, sin) = twiddles[k * stride];
-                let sin = sign * sin;
-                let (a, b) = (start + k, start + k + half);
-                let (tr, ti) = (re[b] * cos - im[b] * sin, re[b] * sin + im[b] * cos);
-                re[b] = re[a] - tr;
-                im[b] = im[a] - ti;
-                re[a] += tr;
-                im[a] += ti;
+                let (tr, ti) = (re_b[k] * cos[k] - im_b[k] * sin[k], re_b[k] * sin[k] + im_b[k] * cos[k]);
+                re_b[k] = re_a[k] - tr;
+                im_b[k] = im_a[k] - ti;
+                re_a[k] += tr;
+                im_a[k] += ti;
             }
         }
         len *= 2;
