@@ -46,22 +46,59 @@ pub struct OutputMetrics {
     pub comfort: Option<signal::comfort::Comfort>,
 }
 
+/// An output's mean square, peak and share below zero, summed sample by sample in the order a
+/// column is read (so the same bits): a run keeps the series only of the outputs something
+/// needs whole (a PSD, comfort, the series asked for), and writes no memory for the others.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Basics {
+    squares: f64,
+    peak: f64,
+    below: usize,
+    count: usize,
+}
+
+impl Basics {
+    pub fn add(&mut self, v: f64) {
+        self.squares += v * v;
+        self.peak = self.peak.max(v.abs());
+        self.below += usize::from(v < 0.0);
+        self.count += 1;
+    }
+
+    /// The basics of `x`, as [`add`](Self::add) sums them.
+    pub fn of(x: &[f64]) -> Basics {
+        let mut basics = Basics::default();
+        x.iter().for_each(|&v| basics.add(v));
+        basics
+    }
+
+    fn metrics(&self) -> OutputMetrics {
+        let mean_square = if self.count == 0 { 0.0 } else { self.squares / self.count as f64 };
+        OutputMetrics {
+            mean_square,
+            rms: mean_square.sqrt(),
+            peak: self.peak,
+            below_zero: if self.count == 0 { f64::NAN } else { self.below as f64 / self.count as f64 },
+            ..OutputMetrics::default()
+        }
+    }
+}
+
 impl Analysis {
-    /// The metrics of every output; `columns[o]` holds output o after the warm-up, `dt` apart.
-    pub fn reduce(&self, columns: &[&[f64]], dt: f64) -> Vec<OutputMetrics> {
-        columns
+    /// Whether output `o`'s series is needed whole (a PSD or comfort figures of it).
+    pub fn needs_series(&self, o: usize) -> bool {
+        self.psd.contains(&o) || self.comfort.contains(&o)
+    }
+
+    /// The metrics of every output from its `basics` after the warm-up and, for those that
+    /// [need it](Self::needs_series), `columns[o]`: its samples after the warm-up, `dt` apart.
+    pub fn reduce(&self, basics: &[Basics], columns: &[&[f64]], dt: f64) -> Vec<OutputMetrics> {
+        basics
             .iter()
+            .zip(columns)
             .enumerate()
-            .map(|(o, &x)| {
-                let below = x.iter().filter(|&&v| v < 0.0).count();
-                let mean_square = signal::stats::mean_square(x);
-                let mut metrics = OutputMetrics {
-                    mean_square,
-                    rms: mean_square.sqrt(), // signal::stats::rms, without summing twice
-                    peak: signal::stats::peak_abs(x),
-                    below_zero: if x.is_empty() { f64::NAN } else { below as f64 / x.len() as f64 },
-                    ..OutputMetrics::default()
-                };
+            .map(|(o, (basics, &x))| {
+                let mut metrics = basics.metrics();
                 if self.psd.contains(&o) && !x.is_empty() {
                     self.read_spectrum(signal::welch::psd(x, dt, self.segment.min(x.len())), &mut metrics);
                 }

@@ -7,6 +7,7 @@ use std::time::Instant;
 
 use std::rc::Rc;
 
+use super::analysis::Basics;
 use super::roads::Roads;
 use super::spectral::Spectral;
 use super::{Case, Hold, Inputs, OutputMetrics};
@@ -52,17 +53,29 @@ pub struct OutOfRange {
     pub conditions: Vec<(&'static str, f64)>,
 }
 
-impl OutOfRange {
-    /// The shares of the codes `out_of_range` read.
-    pub fn of(codes: &[f64]) -> OutOfRange {
-        let share = |n: usize| if codes.is_empty() { f64::NAN } else { n as f64 / codes.len() as f64 };
-        let has = |code: f64, bit: u32| (code as u32) & bit != 0;
+/// How many steps after the warm-up were out of the model's range, in all and per condition,
+/// counted as `out_of_range` is read after each step.
+#[derive(Debug, Clone, Copy, Default)]
+struct RangeCounts {
+    steps: usize,
+    any: usize,
+    each: [usize; Condition::ALL.len()],
+}
+
+impl RangeCounts {
+    fn add(&mut self, code: f64) {
+        self.steps += 1;
+        self.any += usize::from(code != 0.0);
+        for (count, condition) in self.each.iter_mut().zip(Condition::ALL) {
+            *count += usize::from((code as u32) & condition.bit() != 0);
+        }
+    }
+
+    fn shares(&self) -> OutOfRange {
+        let share = |n: usize| if self.steps == 0 { f64::NAN } else { n as f64 / self.steps as f64 };
         OutOfRange {
-            any: share(codes.iter().filter(|&&code| code != 0.0).count()),
-            conditions: Condition::ALL
-                .iter()
-                .map(|c| (c.name(), share(codes.iter().filter(|&&code| has(code, c.bit())).count())))
-                .collect(),
+            any: share(self.any),
+            conditions: Condition::ALL.iter().zip(self.each).map(|(c, n)| (c.name(), share(n))).collect(),
         }
     }
 }
@@ -156,9 +169,14 @@ impl<'fmu> Engine<'fmu> {
 
         let keep_inputs = case.keep_series || case.write_inputs.is_some();
         let mut held = Vec::with_capacity(if keep_inputs { case.steps + 1 } else { 0 });
-        let mut columns = vec![Vec::with_capacity(case.steps); outputs.len()];
+        // Series only where they are needed; every output's basics summed as it comes.
+        let keep_all = case.keep_series || case.write_series.is_some();
+        let kept: Vec<usize> = (0..outputs.len()).filter(|&o| keep_all || case.analysis.needs_series(o)).collect();
+        let mut columns: Vec<Vec<f64>> =
+            (0..outputs.len()).map(|o| Vec::with_capacity(if kept.contains(&o) { case.steps } else { 0 })).collect();
+        let mut basics = vec![Basics::default(); outputs.len()];
         let mut y = vec![0.0; output_vrs.len()];
-        let mut codes = Vec::with_capacity(if monitored.is_some() { case.steps } else { 0 });
+        let mut range = RangeCounts::default();
         let orders = [1; 4];
         for k in 0..case.steps {
             let t = k as f64 * case.step;
@@ -181,9 +199,14 @@ impl<'fmu> Engine<'fmu> {
             instance.check(status, format_args!("fmi2DoStep at t = {t}"))?;
             let status = instance.get_real(&output_vrs, &mut y);
             instance.check(status, format_args!("fmi2GetReal(outputs) at t = {}", t + case.step))?;
-            columns.iter_mut().zip(&y).for_each(|(column, &value)| column.push(value));
-            if monitored.is_some() {
-                codes.push(y[outputs.len()]);
+            for &o in &kept {
+                columns[o].push(y[o]);
+            }
+            if k >= case.skip {
+                basics.iter_mut().zip(&y).for_each(|(basics, &value)| basics.add(value));
+            }
+            if monitored.is_some() && k >= case.skip {
+                range.add(y[outputs.len()]);
             }
         }
         let status = instance.terminate();
@@ -198,8 +221,8 @@ impl<'fmu> Engine<'fmu> {
             write_f64(path, (0..case.steps).flat_map(|k| columns.iter().map(move |column| &column[k])))?;
         }
         let after: Vec<&[f64]> = columns.iter().map(|column| &column[case.skip.min(column.len())..]).collect();
-        let metrics = case.analysis.reduce(&after, case.step);
-        let out_of_range = monitored.map(|_| OutOfRange::of(&codes[case.skip.min(codes.len())..]));
+        let metrics = case.analysis.reduce(&basics, &after, case.step);
+        let out_of_range = monitored.map(|_| range.shares());
         if !case.keep_series {
             columns.clear();
             held.clear();
@@ -271,7 +294,6 @@ impl<'a> InputSource<'a> {
     }
 }
 
-/// `values` as little-endian f64, one after the other.
 /// `case`'s start values set on `instance`, the experiment set up at t = 0 and initialization
 /// entered, then each copy's source read and set as its target's start: the copies made, by name.
 /// The time-domain run and the spectral engine's linearization start every case this way.
@@ -298,6 +320,7 @@ pub(in crate::engine) fn enter_initialization(
     Ok(copied)
 }
 
+/// `values` as little-endian f64, one after the other.
 fn write_f64<'v>(path: &Path, values: impl Iterator<Item = &'v f64>) -> Result<()> {
     let mut file = std::io::BufWriter::new(fs::File::create(path)?);
     for value in values {
