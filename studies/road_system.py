@@ -266,8 +266,9 @@ def rust_master(ssp, n, h, master, overrides=None, record=OUTPUTS):
         if done.returncode != 0:
             raise RuntimeError(f"xtask cosim failed ({done.returncode}): {done.stderr.strip()}")
         lines = trace.read_text().splitlines()
-    # Row k is at t_k: the outputs there and what VehicleCargo holds from there.
-    columns = dict(zip(lines[0].split(","), np.array([[float(x) for x in line.split(",")] for line in lines[1:]]).T))
+    # A row of names, one of units; then row k is at t_k: the outputs there and what VehicleCargo
+    # holds from there.
+    columns = dict(zip(lines[0].split(","), np.array([[float(x) for x in line.split(",")] for line in lines[2:]]).T))
     out = {"t": columns["time"][1:], "held": np.column_stack([columns[q] for q in QS])[:-1]}
     out.update({f"VehicleCargo.{name}": columns[name][1:] for name in record})
     out.update({f"RoadProfile.{q}": columns[q][1:] for q in QS})

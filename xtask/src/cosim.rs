@@ -225,6 +225,19 @@ impl Trace {
     pub fn times(&self) -> &[f64] {
         &self.times
     }
+
+    /// The trace as CSV: a row of names (time, then the columns), a row of their units (as
+    /// VehicleCargo's model description gives them), then a row per point, every number written
+    /// so that it reads back as the same f64.
+    pub fn csv(&self) -> String {
+        let units: Vec<&str> = self.names.iter().map(|name| crate::units::of(name).unwrap_or("")).collect();
+        let mut text = format!("time,{}\ns,{}\n", self.names.join(","), units.join(","));
+        for (k, t) in self.times.iter().enumerate() {
+            let row: Vec<String> = self.columns.iter().map(|column| format!("{:e}", column[k])).collect();
+            text += &format!("{t:e},{}\n", row.join(","));
+        }
+        text
+    }
 }
 
 /// One instance with its start values set and initialized; `inputs` are set in initialization

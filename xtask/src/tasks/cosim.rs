@@ -18,8 +18,8 @@ Runs VehicleCargo (--truck, a packed .fmu) on RoadProfile's road (--road) and, w
 --controller, ValveController closing the loop over the rear valves, exchanging values as
 fmpy's simulate_ssp or as libcosim does (their start and their clock: xtask/src/cosim.rs), and
 writes FILE: a row of names (time, the recorded outputs of VehicleCargo, then valve_rl,
-valve_rr and q1..q4 as VehicleCargo holds them from each point), then one row for each point
-t_0 ... t_N, every number written so that it reads back as the same f64.
+valve_rr and q1..q4 as VehicleCargo holds them from each point), a row of their units, then
+one row for each point t_0 ... t_N, every number written so that it reads back as the same f64.
 
   --start   a start value of VehicleCargo, RoadProfile or ValveController; KIND is real,
             integer (enumerations too) or boolean: --start RoadProfile.seed=integer:1
@@ -131,22 +131,14 @@ pub fn run(args: &[String]) -> Result<()> {
     })();
     fs::remove_dir_all(&dir).ok();
     let trace = loaded?;
-    let mut text = format!("time,{}\n", trace.names.join(","));
-    for (k, t) in trace.times().iter().enumerate() {
-        let row: Vec<String> = trace.columns.iter().map(|column| format!("{:?}", column[k])).collect();
-        text += &format!("{t:?},{}\n", row.join(","));
-    }
-    fs::write(&out, text).map_err(|e| format!("{}: {e}", out.display()))?;
+    fs::write(&out, trace.csv()).map_err(|e| format!("{}: {e}", out.display()))?;
     Ok(())
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn args(text: &str) -> Vec<String> {
-        text.split_whitespace().map(str::to_owned).collect()
-    }
+    use crate::tasks::args;
 
     #[test]
     fn the_command_line_names_each_components_start_values_and_the_master() {

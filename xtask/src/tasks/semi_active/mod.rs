@@ -239,13 +239,7 @@ fn ssp_case(options: &Options, path: &Path) -> Result<()> {
     let controller = Fmu::load_packed(&VALVE_CONTROLLER, &dir)?;
     let run = CASES[2].run("B".parse()?, 20.0, 1, options);
     let trace = cosim::simulate(&truck, None, Some(&controller), &run, &recorded())?;
-    let units: Vec<&str> = trace.names.iter().map(|name| units::of(name).unwrap_or("")).collect();
-    let mut text = format!("time,{}\ns,{}\n", trace.names.join(","), units.join(","));
-    for (k, t) in trace.times().iter().enumerate() {
-        let row: Vec<String> = trace.columns.iter().map(|column| format!("{:e}", column[k])).collect();
-        text += &format!("{t:e},{}\n", row.join(","));
-    }
-    fs::write(path, text)?;
+    fs::write(path, trace.csv())?;
     println!("xtask semi-active: {} steps of the SSP's case written to {}", options.steps, path.display());
     Ok(())
 }
@@ -292,10 +286,7 @@ fn figures(summary: &Path, series: &Path, dir: &Path) -> Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn args(text: &str) -> Vec<String> {
-        text.split_whitespace().map(str::to_owned).collect()
-    }
+    use crate::tasks::args;
 
     #[test]
     fn defaults_are_two_minutes_per_run_on_five_roads() {
