@@ -17,3 +17,9 @@ pub mod ssp;
 pub mod sweep;
 pub mod test;
 pub mod validity;
+
+/// A command line's words, for the tests of the tasks' option parsers.
+#[cfg(test)]
+fn args(text: &str) -> Vec<String> {
+    text.split_whitespace().map(str::to_owned).collect()
+}

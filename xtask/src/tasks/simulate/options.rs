@@ -358,11 +358,8 @@ fn columns(list: &str) -> std::result::Result<Vec<&'static str>, String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::tasks::args;
     use std::path::Path;
-
-    fn args(text: &str) -> Vec<String> {
-        text.split_whitespace().map(str::to_owned).collect()
-    }
 
     #[test]
     fn defaults_are_the_papers_case() {
