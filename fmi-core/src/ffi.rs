@@ -200,3 +200,57 @@ pub unsafe fn deserialize<I: Shell>(c: *mut c_void, bytes: *const u8, size: usiz
         })
     })
 }
+
+/// Exports the six FMU-state functions of one standard under its names for them (get, set,
+/// free, serialized size, serialize, deserialize) for the instance type `I`: their C
+/// signatures are the same in FMI 2.0 and 3.0 (an instance, a state handle, bytes, sizes), so
+/// they are declared once, here.
+#[macro_export]
+macro_rules! fmu_state_symbols {
+    ($instance:ty: $get:ident, $set:ident, $free:ident, $size:ident, $serialize:ident, $deserialize:ident) => {
+        #[no_mangle]
+        pub unsafe extern "C" fn $get(
+            c: *mut ::std::ffi::c_void,
+            state: *mut *mut ::std::ffi::c_void,
+        ) -> $crate::Status {
+            unsafe { $crate::ffi::get_fmu_state::<$instance>(c, state) }
+        }
+        #[no_mangle]
+        pub unsafe extern "C" fn $set(c: *mut ::std::ffi::c_void, state: *mut ::std::ffi::c_void) -> $crate::Status {
+            unsafe { $crate::ffi::set_fmu_state::<$instance>(c, state) }
+        }
+        #[no_mangle]
+        pub unsafe extern "C" fn $free(
+            c: *mut ::std::ffi::c_void,
+            state: *mut *mut ::std::ffi::c_void,
+        ) -> $crate::Status {
+            unsafe { $crate::ffi::free_fmu_state::<$instance>(c, state) }
+        }
+        #[no_mangle]
+        pub unsafe extern "C" fn $size(
+            c: *mut ::std::ffi::c_void,
+            state: *mut ::std::ffi::c_void,
+            size: *mut usize,
+        ) -> $crate::Status {
+            unsafe { $crate::ffi::serialized_size::<$instance>(c, state, size) }
+        }
+        #[no_mangle]
+        pub unsafe extern "C" fn $serialize(
+            c: *mut ::std::ffi::c_void,
+            state: *mut ::std::ffi::c_void,
+            bytes: *mut u8,
+            size: usize,
+        ) -> $crate::Status {
+            unsafe { $crate::ffi::serialize::<$instance>(c, state, bytes, size) }
+        }
+        #[no_mangle]
+        pub unsafe extern "C" fn $deserialize(
+            c: *mut ::std::ffi::c_void,
+            bytes: *const u8,
+            size: usize,
+            state: *mut *mut ::std::ffi::c_void,
+        ) -> $crate::Status {
+            unsafe { $crate::ffi::deserialize::<$instance>(c, bytes, size, state) }
+        }
+    };
+}

@@ -69,6 +69,8 @@ macro_rules! export_fmi2 {
             pub extern "C" fn fmi2GetVersion() -> *const c_char {
                 ffi::VERSION.as_ptr()
             }
+            $crate::fmi_core::fmu_state_symbols!(I: fmi2GetFMUstate, fmi2SetFMUstate, fmi2FreeFMUstate,
+                fmi2SerializedFMUstateSize, fmi2SerializeFMUstate, fmi2DeSerializeFMUstate);
             $crate::fmi2_symbols! {
                 fmi2SetDebugLogging(c: Component, on: Boolean, n: usize, cats: *const FmiString) -> Status
                     = ffi::set_debug_logging::<M>(c, on, n, cats);
@@ -100,15 +102,6 @@ macro_rules! export_fmi2 {
                     = ffi::set_none::<M, _>(c, "fmi2SetBoolean", ValueType::Boolean, vr, n, value);
                 fmi2SetString(c: Component, vr: *const ValueReference, n: usize, value: *const FmiString) -> Status
                     = ffi::set_none::<M, _>(c, "fmi2SetString", ValueType::String, vr, n, value);
-                fmi2GetFMUstate(c: Component, state: *mut FmuStatePtr) -> Status = core_ffi::get_fmu_state::<I>(c, state);
-                fmi2SetFMUstate(c: Component, state: FmuStatePtr) -> Status = core_ffi::set_fmu_state::<I>(c, state);
-                fmi2FreeFMUstate(c: Component, state: *mut FmuStatePtr) -> Status = core_ffi::free_fmu_state::<I>(c, state);
-                fmi2SerializedFMUstateSize(c: Component, state: FmuStatePtr, size: *mut usize) -> Status
-                    = core_ffi::serialized_size::<I>(c, state, size);
-                fmi2SerializeFMUstate(c: Component, state: FmuStatePtr, bytes: *mut Byte, size: usize) -> Status
-                    = core_ffi::serialize::<I>(c, state, bytes.cast(), size);
-                fmi2DeSerializeFMUstate(c: Component, bytes: *const Byte, size: usize, state: *mut FmuStatePtr) -> Status
-                    = core_ffi::deserialize::<I>(c, bytes.cast(), size, state);
                 fmi2GetDirectionalDerivative(c: Component, unknown: *const ValueReference, n_unknown: usize,
                     known: *const ValueReference, n_known: usize, dv_known: *const Real, dv_unknown: *mut Real) -> Status
                     = ffi::get_directional_derivative::<M>(c, unknown, n_unknown, known, n_known, dv_known, dv_unknown);

@@ -47,6 +47,8 @@ macro_rules! export_fmi3 {
             pub extern "C" fn fmi3GetVersion() -> *const c_char {
                 ffi::VERSION.as_ptr()
             }
+            $crate::fmi_core::fmu_state_symbols!(I: fmi3GetFMUState, fmi3SetFMUState, fmi3FreeFMUState,
+                fmi3SerializedFMUStateSize, fmi3SerializeFMUState, fmi3DeserializeFMUState);
             $crate::fmi3_symbols! { $offers;
                 fmi3SetDebugLogging(c: InstancePtr, on: Boolean, n: usize, cats: *const FmiString) -> Status
                     = ffi::set_debug_logging::<M>(c, on, n, cats);
@@ -138,15 +140,6 @@ macro_rules! export_fmi3 {
                     = ffi::unsupported::<M>(c, "fmi3GetVariableDependencies",
                         "providesPerElementDependencies = false; the modelDescription's ModelStructure lists them");
 
-                fmi3GetFMUState(c: InstancePtr, s: *mut FmuStatePtr) -> Status = core_ffi::get_fmu_state::<I>(c, s);
-                fmi3SetFMUState(c: InstancePtr, s: FmuStatePtr) -> Status = core_ffi::set_fmu_state::<I>(c, s);
-                fmi3FreeFMUState(c: InstancePtr, s: *mut FmuStatePtr) -> Status = core_ffi::free_fmu_state::<I>(c, s);
-                fmi3SerializedFMUStateSize(c: InstancePtr, s: FmuStatePtr, size: *mut usize) -> Status
-                    = core_ffi::serialized_size::<I>(c, s, size);
-                fmi3SerializeFMUState(c: InstancePtr, s: FmuStatePtr, bytes: *mut u8, size: usize) -> Status
-                    = core_ffi::serialize::<I>(c, s, bytes, size);
-                fmi3DeserializeFMUState(c: InstancePtr, bytes: *const u8, size: usize, s: *mut FmuStatePtr) -> Status
-                    = core_ffi::deserialize::<I>(c, bytes, size, s);
 
                 fmi3GetDirectionalDerivative(c: InstancePtr, u: *const ValueReference, nu: usize,
                     k: *const ValueReference, nk: usize, seed: *const f64, ns: usize, out: *mut f64, no: usize) -> Status
