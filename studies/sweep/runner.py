@@ -240,6 +240,9 @@ def execute_run(runners, settings, spec):
     params = vehicle_params(settings, spec)
     metrics = None
     instance_run = engine_s = None
+    # What the engine spent of its call on the road and on the metrics (it makes and reduces
+    # both itself): counted there, not as FMU time.
+    engine_road = engine_metrics = 0.0
     if error is None:
         try:
             if native:
@@ -250,6 +253,7 @@ def execute_run(runners, settings, spec):
                 answer = runners.engine("vehicle").run(case)
                 row.update(answer["copied"])
                 instance_run, engine_s = answer["instance_run"], answer["seconds"]
+                engine_road, engine_metrics = answer["road_seconds"], answer["metrics_seconds"]
             else:
                 runner = runners.vehicle()
                 y, copied, _ = runner.simulate(params, spec["calculated"], inputs, step, settings["outputs"])
@@ -268,8 +272,8 @@ def execute_run(runners, settings, spec):
             metrics = run_metrics(y[skip:], settings["outputs"], settings["metrics"], step)
         row.update(metrics)
     done = time.perf_counter()
-    row.update({"steps": n, "wall_s": done - began, "road_s": road_done - began, "fmu_s": fmu_done - road_done,
-                "metrics_s": done - fmu_done, "engine_s": engine_s, "worker": f"{socket.gethostname()}:{os.getpid()}",
+    row.update({"steps": n, "wall_s": done - began, "road_s": road_done - began + engine_road,
+                "fmu_s": fmu_done - road_done - engine_road - engine_metrics, "metrics_s": done - fmu_done + engine_metrics, "engine_s": engine_s, "worker": f"{socket.gethostname()}:{os.getpid()}",
                 "instance_run": instance_run, "error": error})
     return row
 

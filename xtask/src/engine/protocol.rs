@@ -134,8 +134,8 @@ fn read_rows(path: &str) -> Result<Vec<[f64; 4]>, String> {
         .collect())
 }
 
-/// The answer to a case: `{"id", "error", "copied", "initial", "out_of_range", "outputs": {name:
-/// metrics}}`; `out_of_range` is `{"any": share, condition: share, …}` for an FMU that says when
+/// The answer to a case: `{"id", "error", "copied", "seconds", "road_seconds", "metrics_seconds",
+/// "instance_run", "initial", "out_of_range", "outputs": {name: metrics}}`; `out_of_range` is `{"any": share, condition: share, …}` for an FMU that says when
 /// its model leaves its range, else null.
 pub fn answer(id: &str, outputs: &[String], result: &Result<Outcome, String>) -> String {
     let mut json = format!("{{\"id\":{}", string(id));
@@ -147,8 +147,11 @@ pub fn answer(id: &str, outputs: &[String], result: &Result<Outcome, String>) ->
                 outcome.copied.iter().map(|(name, value)| format!("{}:{}", string(name), number(*value))).collect();
             json += &copied.join(",");
             json += &format!(
-                "}},\"seconds\":{},\"instance_run\":{},\"initial\":{},\"out_of_range\":{},\"outputs\":{{",
+                "}},\"seconds\":{},\"road_seconds\":{},\"metrics_seconds\":{},\"instance_run\":{},\"initial\":{},\
+                 \"out_of_range\":{},\"outputs\":{{",
                 number(outcome.seconds),
+                number(outcome.road_seconds),
+                number(outcome.metrics_seconds),
                 outcome.instance_run,
                 numbers(&outcome.initial),
                 shares(outcome)

@@ -38,6 +38,10 @@ pub struct Outcome {
     pub inputs: Vec<[f64; 4]>,
     /// Wall time of the run in the engine (instance, road, stepping, metrics), s.
     pub seconds: f64,
+    /// Of `seconds`: making the road's inputs (nothing for a road the engine kept), and
+    /// reducing the outputs after the steps (PSDs, comfort figures).
+    pub road_seconds: f64,
+    pub metrics_seconds: f64,
     /// Which run of its instance this was (1: a new instance; more: after fmi2Reset).
     pub instance_run: usize,
     /// For an FMU with `out_of_range`: the share of the steps after the warm-up at which its
@@ -151,12 +155,14 @@ impl<'fmu> Engine<'fmu> {
         self.fresh()?;
         let (instance, roads) = (self.instance.as_mut().expect("made fresh"), &mut self.roads);
         let copied = enter_initialization(fmu, instance, case)?;
+        let road_started = Instant::now();
         let source = InputSource::new(&case.inputs, case.hold, case.steps, case.step, roads, || {
             let mut axles = [0.0; 2];
             let status = instance.get_real(&fmu.vrs(&["L1", "L2"])?, &mut axles);
             instance.check(status, "fmi2GetReal(L1, L2)")?;
             Ok(axles[0] + axles[1])
         })?;
+        let road_seconds = road_started.elapsed().as_secs_f64();
         let mut q = source.at(0);
         let status = instance.set_real(&road_vrs, &q[..road_vrs.len()]);
         instance.check(status, "fmi2SetReal(q1..q4)")?;
@@ -220,6 +226,7 @@ impl<'fmu> Engine<'fmu> {
         if let Some(path) = &case.write_series {
             write_f64(path, (0..case.steps).flat_map(|k| columns.iter().map(move |column| &column[k])))?;
         }
+        let metrics_started = Instant::now();
         let after: Vec<&[f64]> = columns.iter().map(|column| &column[case.skip.min(column.len())..]).collect();
         let metrics = case.analysis.reduce(&basics, &after, case.step);
         let out_of_range = monitored.map(|_| range.shares());
@@ -227,8 +234,20 @@ impl<'fmu> Engine<'fmu> {
             columns.clear();
             held.clear();
         }
+        let metrics_seconds = metrics_started.elapsed().as_secs_f64();
         let seconds = started.elapsed().as_secs_f64();
-        Ok(Outcome { copied, initial, metrics, columns, inputs: held, seconds, instance_run: self.runs, out_of_range })
+        Ok(Outcome {
+            copied,
+            initial,
+            metrics,
+            columns,
+            inputs: held,
+            seconds,
+            road_seconds,
+            metrics_seconds,
+            instance_run: self.runs,
+            out_of_range,
+        })
     }
 }
 

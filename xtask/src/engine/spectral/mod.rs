@@ -117,6 +117,9 @@ impl Spectral {
             columns: Vec::new(),
             inputs: Vec::new(),
             seconds: started.elapsed().as_secs_f64(),
+            // No road and no series: all of it is the transfer functions and their figures.
+            road_seconds: 0.0,
+            metrics_seconds: 0.0,
             instance_run: 1,
             // No steps, so no point to check against the model's range.
             out_of_range: None,
