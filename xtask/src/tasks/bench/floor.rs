@@ -73,9 +73,17 @@ pub(super) fn floor_by_columns(m: &FloorModel, x: &[f64; N], q: &[f64; 4]) -> [f
 
 /// The floor by columns compiled for the widest vectors this CPU has (AVX-512 or AVX2; no fused
 /// multiply–add, as in the FMU's kernels): its name and function, None on a baseline CPU.
+/// `VEHICLECARGO_KERNEL=avx2` (or `baseline`) narrows it as it narrows the FMU's kernels, so an
+/// AVX-512 machine also measures the step against the floor of an AVX2 one.
 pub(super) fn native_floor() -> Option<(&'static str, Kernel)> {
     #[cfg(target_arch = "x86_64")]
     {
+        let forced = std::env::var(vehicle_cargo::model::kernels::FORCE).ok();
+        let allows = |path: &str| match forced.as_deref() {
+            Some("baseline") => false,
+            Some("avx2") => path == "avx2",
+            _ => true,
+        };
         #[target_feature(enable = "avx2")]
         fn avx2(m: &FloorModel, x: &[f64; N], q: &[f64; 4]) -> [f64; N] {
             by_columns(m, x, q)
@@ -91,10 +99,10 @@ pub(super) fn native_floor() -> Option<(&'static str, Kernel)> {
         fn on_avx512(m: &FloorModel, x: &[f64; N], q: &[f64; 4]) -> [f64; N] {
             unsafe { avx512(m, x, q) }
         }
-        if std::arch::is_x86_feature_detected!("avx512f") {
+        if allows("avx512") && std::arch::is_x86_feature_detected!("avx512f") {
             return Some(("avx512", on_avx512));
         }
-        if std::arch::is_x86_feature_detected!("avx2") {
+        if allows("avx2") && std::arch::is_x86_feature_detected!("avx2") {
             return Some(("avx2", on_avx2));
         }
     }

@@ -30,7 +30,7 @@ pub(super) fn table(timings: &Timings, memory: &Memory, fmpy: &Fmpy, repetitions
     row("floor: the same by row dot products", ns(Timing::of(timings.of(FLOOR_ROWS))), times_floor(FLOOR_ROWS), "");
     if let (Some(width), Some(native)) = (timings.native, timings.native_floor()) {
         row(
-            &format!("native floor: the same by columns compiled for this CPU ({width}, no fused multiply–add)"),
+            &format!("native floor: the same by columns compiled for {width}, the widest the step runs on here (no fused multiply–add)"),
             ns(Timing::of(native)),
             times_floor(FLOOR_NATIVE),
             "",
