@@ -3,10 +3,11 @@
 //! an augmented matrix. It is exact for any h, so it only has to be recomputed when h or a
 //! parameter changes.
 
+use super::aligned::Aligned;
 use super::expm;
 use super::kernels::{self, Kernel};
 use super::state_space::{is_zero, matvec, Inputs, StateSpace, WEIGHTING_STATES};
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DVector;
 
 /// The largest ‖h·M‖ (Frobenius) a discretization is computed for: about 2e6 s at the paper's
 /// parameters, and far below where the exponential's norm estimates overflow.
@@ -18,7 +19,7 @@ pub struct ExactStep {
     /// The number of the truck's states (the weighting's follow).
     truck: usize,
     /// [Φ Γ0 Γ1]: n rows, n + 8 columns, stored by columns (contiguous for the product).
-    columns: DMatrix<f64>,
+    columns: Aligned,
     /// The path the products run on.
     kernel: Kernel,
 }
@@ -71,17 +72,25 @@ impl ExactStep {
             m[place(n + i) + place(n + 4 + i) * d] = h;
         }
         let e = expm::exponential(kernel, &m, truck)?;
-        let mut columns = DMatrix::zeros(n, d);
-        for (j, column) in columns.as_mut_slice().chunks_exact_mut(n).enumerate() {
+        let mut columns = vec![0.0; n * d];
+        for (j, column) in columns.chunks_exact_mut(n).enumerate() {
             let source = &e[place(j) * d..][..d];
             column[..truck].copy_from_slice(&source[..truck]);
             column[truck..].copy_from_slice(&source[truck + 8..]);
         }
-        columns.iter().all(|v| v.is_finite()).then_some(ExactStep { h, truck, columns, kernel })
+        let columns = Aligned::new(&columns);
+        columns.as_slice().iter().all(|v| v.is_finite()).then_some(ExactStep { h, truck, columns, kernel })
     }
 
     /// Advances x in place over one step; `scratch` is left holding the old state (no
     /// allocation), which `Simulation::step` restores when the new one is not finite.
+    /// [Φ Γ0 Γ1] as a matrix (for the tests' comparisons).
+    #[cfg(test)]
+    fn matrix(&self) -> nalgebra::DMatrixView<'_, f64> {
+        let n = self.truck + WEIGHTING_STATES;
+        nalgebra::DMatrixView::from_slice(self.columns.as_slice(), n, n + 8)
+    }
+
     pub fn advance(&self, x: &mut DVector<f64>, scratch: &mut DVector<f64>, q0: &Inputs, slope: &Inputs) {
         let n = x.len();
         scratch.copy_from(x);

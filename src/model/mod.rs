@@ -2,6 +2,7 @@
 
 pub mod adaptive;
 pub mod air_spring;
+pub mod aligned;
 mod dense;
 pub mod dof;
 pub mod drive;

@@ -3,6 +3,7 @@
 use super::*;
 use crate::model::params::{Params, Suspension};
 use crate::model::state_space::OPEN;
+use nalgebra::DMatrix;
 
 /// [Φ Γ0 Γ1] as the dense exponential of the augmented matrix gives it (the reference).
 fn reference(ss: &StateSpace, h: f64) -> DMatrix<f64> {
@@ -33,9 +34,10 @@ fn the_structured_exponential_equals_the_dense_one() {
             let expected = reference(&ss, h);
             for kernel in Kernel::available() {
                 let step = ExactStep::with_kernel(&ss, h, kernel).unwrap();
+                let matrix = step.matrix();
                 for (name, cols) in [("Φ", 0..n), ("Γ0", n..n + 4), ("Γ1", n + 4..n + 8)] {
                     let (got, want) =
-                        (step.columns.columns(cols.start, cols.len()), expected.columns(cols.start, cols.len()));
+                        (matrix.columns(cols.start, cols.len()), expected.columns(cols.start, cols.len()));
                     let error = (got - want).amax() / want.amax();
                     assert!(error < 1e-12, "{:?} h {h} {} {name}: {error:e}", p.rear_suspension, kernel.name());
                 }
@@ -65,7 +67,7 @@ fn every_path_discretizes_and_steps_to_the_same_bits() {
     let expected = advance(&reference);
     for kernel in Kernel::available() {
         let step = step_on(kernel);
-        let same = step.columns.iter().zip(reference.columns.iter()).all(|(a, b)| a.to_bits() == b.to_bits());
+        let same = step.matrix().iter().zip(reference.matrix().iter()).all(|(a, b)| a.to_bits() == b.to_bits());
         assert!(same, "{}: the discretization differs from the baseline's", kernel.name());
         let x = advance(&step);
         assert!(

@@ -17,7 +17,10 @@ const N: usize = 40;
 const TRUCK: usize = 32;
 
 /// The floor's matrices: a contraction (every row sums to at most 0.9 in magnitude), so that
-/// the state neither grows nor decays into subnormal numbers while the road drives it.
+/// the state neither grows nor decays into subnormal numbers while the road drives it. On a
+/// cache line, as the FMU's matrix is (each column of 40 then starts one): the floor does not
+/// depend on where the allocator put it.
+#[repr(align(64))]
 pub(super) struct FloorModel {
     /// Φ by columns and by rows, and the input matrix likewise.
     phi_columns: [[f64; N]; N],
