@@ -105,8 +105,9 @@ impl<M: Model> Snapshot<M> {
         let guid = r.bytes()?;
         if guid != M::GUID.as_bytes() {
             return Err(format!(
-                "the serialized FMU state belongs to GUID {:?}, not {}",
-                String::from_utf8_lossy(guid),
+                "the serialized FMU state belongs to GUID \"{}\", not {}",
+                // Its bytes as they are, escaped: they may not be text at all.
+                guid.escape_ascii(),
                 M::GUID
             ));
         }

@@ -115,6 +115,18 @@ fn empty_truncated_corrupted_and_foreign_states_are_refused() {
     }
 }
 
+/// A foreign GUID that is not text (the fuzzer's find) is quoted byte for byte, escaped: the
+/// message stays ASCII and says which byte it was, where lossy text put a replacement character.
+#[test]
+fn a_foreign_guid_that_is_not_text_is_quoted_escaped() {
+    let mut blob = Blob::parse(&running_blob(1));
+    let at = blob.header.len() - GUID.len();
+    blob.header[at + 1] = 0xf0;
+    let fmu = Fmu::new("blobs");
+    let quoted = format!("belongs to GUID \"{{\\xf0{}\"", &GUID[2..]);
+    fmu.assert_refused(fmu.restore(&blob.build()), &["fmi2DeSerializeFMUstate", &quoted]);
+}
+
 /// A blob with a valid checksum (hostile, or written by a buggy host) whose numbers are not
 /// finite (K5): the FMU must refuse it, not run on NaN.
 #[test]
