@@ -68,10 +68,26 @@ fn by_columns(m: &FloorModel, x: &[f64; N], q: &[f64; 4]) -> [f64; N] {
     y
 }
 
+/// `n` steps of a form of the floor from the road's entry `k`, the state kept in place. The loop
+/// is compiled with the form, so what is timed is the arithmetic (and the road's read), not a
+/// call and a 320-byte value through memory at every step (which made the floor cost more than
+/// the model's own step).
+#[inline(always)]
+fn steps(form: Form, m: &FloorModel, x: &mut [f64; N], road: &[[f64; 4]], k: usize, n: usize) {
+    let mut state = *x;
+    for i in 0..n {
+        state = form(m, &state, &road[(k + i) % road.len()]);
+    }
+    *x = state;
+}
+
+/// One step of a form of the floor.
+type Form = fn(&FloorModel, &[f64; N], &[f64; 4]) -> [f64; N];
+
 /// The floor by columns compiled for baseline x86-64 (as the FMU's own code is).
 #[inline(never)]
-pub(super) fn floor_by_columns(m: &FloorModel, x: &[f64; N], q: &[f64; 4]) -> [f64; N] {
-    by_columns(m, x, q)
+pub(super) fn floor_by_columns(m: &FloorModel, x: &mut [f64; N], road: &[[f64; 4]], k: usize, n: usize) {
+    steps(by_columns, m, x, road, k, n)
 }
 
 /// The floor by columns compiled for the widest vectors this CPU has (AVX-512 or AVX2; no fused
@@ -88,19 +104,19 @@ pub(super) fn native_floor() -> Option<(&'static str, Kernel)> {
             _ => true,
         };
         #[target_feature(enable = "avx2")]
-        fn avx2(m: &FloorModel, x: &[f64; N], q: &[f64; 4]) -> [f64; N] {
-            by_columns(m, x, q)
+        fn avx2(m: &FloorModel, x: &mut [f64; N], road: &[[f64; 4]], k: usize, n: usize) {
+            steps(by_columns, m, x, road, k, n)
         }
         #[target_feature(enable = "avx512f")]
-        fn avx512(m: &FloorModel, x: &[f64; N], q: &[f64; 4]) -> [f64; N] {
-            by_columns(m, x, q)
+        fn avx512(m: &FloorModel, x: &mut [f64; N], road: &[[f64; 4]], k: usize, n: usize) {
+            steps(by_columns, m, x, road, k, n)
         }
         // SAFETY (both): handed out only after the CPU was seen to have the features.
-        fn on_avx2(m: &FloorModel, x: &[f64; N], q: &[f64; 4]) -> [f64; N] {
-            unsafe { avx2(m, x, q) }
+        fn on_avx2(m: &FloorModel, x: &mut [f64; N], road: &[[f64; 4]], k: usize, n: usize) {
+            unsafe { avx2(m, x, road, k, n) }
         }
-        fn on_avx512(m: &FloorModel, x: &[f64; N], q: &[f64; 4]) -> [f64; N] {
-            unsafe { avx512(m, x, q) }
+        fn on_avx512(m: &FloorModel, x: &mut [f64; N], road: &[[f64; 4]], k: usize, n: usize) {
+            unsafe { avx512(m, x, road, k, n) }
         }
         if allows("avx512") && std::arch::is_x86_feature_detected!("avx512f") {
             return Some(("avx512", on_avx512));
@@ -112,9 +128,15 @@ pub(super) fn native_floor() -> Option<(&'static str, Kernel)> {
     None
 }
 
-/// x ← Φ·x + Γ·q as one dot product per row: the truck's rows over the truck's columns.
+/// The floor by rows, compiled for baseline x86-64.
 #[inline(never)]
-pub(super) fn floor_by_rows(m: &FloorModel, x: &[f64; N], q: &[f64; 4]) -> [f64; N] {
+pub(super) fn floor_by_rows(m: &FloorModel, x: &mut [f64; N], road: &[[f64; 4]], k: usize, n: usize) {
+    steps(by_rows, m, x, road, k, n)
+}
+
+/// x ← Φ·x + Γ·q as one dot product per row: the truck's rows over the truck's columns.
+#[inline(always)]
+fn by_rows(m: &FloorModel, x: &[f64; N], q: &[f64; 4]) -> [f64; N] {
     std::array::from_fn(|i| {
         let mut sum = 0.0;
         if i < TRUCK {
@@ -135,18 +157,18 @@ pub(super) fn floor_by_rows(m: &FloorModel, x: &[f64; N], q: &[f64; 4]) -> [f64;
     })
 }
 
-/// One form of the floor.
-pub(super) type Kernel = fn(&FloorModel, &[f64; N], &[f64; 4]) -> [f64; N];
+/// One form of the floor, `n` steps of it from the road's entry `k`.
+pub(super) type Kernel = fn(&FloorModel, &mut [f64; N], &[[f64; 4]], usize, usize);
 
 pub(super) fn floor(road: &[[f64; 4]], kernel: Kernel) -> Batch<'_> {
     let model = FloorModel::new();
     let mut x = [0.0; N];
     let mut k = 0usize;
     Box::new(move |n| {
-        for _ in 0..n {
-            x = black_box(kernel(black_box(&model), &x, black_box(&road[k % road.len()])));
-            k += 1;
-        }
+        let n = usize::try_from(n)?;
+        kernel(black_box(&model), &mut x, black_box(road), k, n);
+        black_box(&x);
+        k = (k + n) % road.len();
         Ok(())
     })
 }
@@ -166,4 +188,29 @@ pub(super) fn model_step(road: &[[f64; 4]]) -> Result<Batch<'_>> {
         }
         Ok(())
     }))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_form_of_the_floor_takes_the_same_steps() {
+        let road: Vec<[f64; 4]> = (0..50).map(|k| [k as f64 * 1e-3, 0.0, -1e-3, 2e-3]).collect();
+        let model = FloorModel::new();
+        let run = |kernel: Kernel| {
+            let mut x = [0.0; N];
+            kernel(&model, &mut x, &road, 3, 200);
+            x
+        };
+        let columns = run(floor_by_columns);
+        assert!(columns.iter().all(|v| v.is_finite()) && columns.iter().any(|&v| v != 0.0), "{columns:?}");
+        for (i, (a, b)) in columns.iter().zip(run(floor_by_rows)).enumerate() {
+            assert!((a - b).abs() <= 1e-12 * (1.0 + a.abs()), "state {i}: by columns {a}, by rows {b}");
+        }
+        // The native form sums in the same order without fused multiply–adds: the same bits.
+        if let Some((width, native)) = native_floor() {
+            assert_eq!(run(native), columns, "{width}");
+        }
+    }
 }
