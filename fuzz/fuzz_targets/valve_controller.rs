@@ -15,7 +15,6 @@
 //! undamaged state moved to the other instance reads there as it read when it was saved.
 #![no_main]
 
-use std::ffi::c_char;
 use std::ptr;
 
 use arbitrary::Arbitrary;
@@ -443,7 +442,7 @@ fn run(fmu: &mut Fmu, other: &mut Fmu, op: Op) {
                     return;
                 }
                 let mut bytes = vec![0u8; size];
-                let s = api::fmi2SerializeFMUstate(c, state, bytes.as_mut_ptr().cast::<c_char>(), size);
+                let s = api::fmi2SerializeFMUstate(c, state, bytes.as_mut_ptr(), size);
                 if fmu.check(s, "fmi2SerializeFMUstate", None) != Status::Ok {
                     return;
                 }
