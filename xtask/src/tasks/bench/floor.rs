@@ -90,19 +90,14 @@ pub(super) fn floor_by_columns(m: &FloorModel, x: &mut [f64; N], road: &[[f64; 4
     steps(by_columns, m, x, road, k, n)
 }
 
-/// The floor by columns compiled for the widest vectors this CPU has (AVX-512 or AVX2; no fused
-/// multiply–add, as in the FMU's kernels): its name and function, None on a baseline CPU.
-/// `VEHICLECARGO_KERNEL=avx2` (or `baseline`) narrows it as it narrows the FMU's kernels, so an
-/// AVX-512 machine also measures the step against the floor of an AVX2 one.
+/// The floor by columns compiled for the vectors of the FMU's own path
+/// ([`kernels::current`](vehicle_cargo::model::kernels::current): AVX-512 or AVX2, the widest
+/// this CPU has unless `VEHICLECARGO_KERNEL` narrows it, so an AVX-512 machine also measures the
+/// step against an AVX2 one's floor; no fused multiply–add, as in the FMU's kernels): its name
+/// and function, None on the baseline path.
 pub(super) fn native_floor() -> Option<(&'static str, Kernel)> {
     #[cfg(target_arch = "x86_64")]
     {
-        let forced = std::env::var(vehicle_cargo::model::kernels::FORCE).ok();
-        let allows = |path: &str| match forced.as_deref() {
-            Some("baseline") => false,
-            Some("avx2") => path == "avx2",
-            _ => true,
-        };
         #[target_feature(enable = "avx2")]
         fn avx2(m: &FloorModel, x: &mut [f64; N], road: &[[f64; 4]], k: usize, n: usize) {
             steps(by_columns, m, x, road, k, n)
@@ -111,18 +106,17 @@ pub(super) fn native_floor() -> Option<(&'static str, Kernel)> {
         fn avx512(m: &FloorModel, x: &mut [f64; N], road: &[[f64; 4]], k: usize, n: usize) {
             steps(by_columns, m, x, road, k, n)
         }
-        // SAFETY (both): handed out only after the CPU was seen to have the features.
+        // SAFETY (both): handed out only for the FMU's path, which is one this CPU has.
         fn on_avx2(m: &FloorModel, x: &mut [f64; N], road: &[[f64; 4]], k: usize, n: usize) {
             unsafe { avx2(m, x, road, k, n) }
         }
         fn on_avx512(m: &FloorModel, x: &mut [f64; N], road: &[[f64; 4]], k: usize, n: usize) {
             unsafe { avx512(m, x, road, k, n) }
         }
-        if allows("avx512") && std::arch::is_x86_feature_detected!("avx512f") {
-            return Some(("avx512", on_avx512));
-        }
-        if allows("avx2") && std::arch::is_x86_feature_detected!("avx2") {
-            return Some(("avx2", on_avx2));
+        match vehicle_cargo::model::kernels::current().name() {
+            "avx512" => return Some(("avx512", on_avx512)),
+            "avx2" => return Some(("avx2", on_avx2)),
+            _ => {}
         }
     }
     None
