@@ -82,8 +82,6 @@ impl ExactStep {
         columns.as_slice().iter().all(|v| v.is_finite()).then_some(ExactStep { h, truck, columns, kernel })
     }
 
-    /// Advances x in place over one step; `scratch` is left holding the old state (no
-    /// allocation), which `Simulation::step` restores when the new one is not finite.
     /// [Φ Γ0 Γ1] as a matrix (for the tests' comparisons).
     #[cfg(test)]
     fn matrix(&self) -> nalgebra::DMatrixView<'_, f64> {
@@ -91,6 +89,8 @@ impl ExactStep {
         nalgebra::DMatrixView::from_slice(self.columns.as_slice(), n, n + 8)
     }
 
+    /// Advances x in place over one step; `scratch` is left holding the old state (no
+    /// allocation), which `Simulation::step` restores when the new one is not finite.
     pub fn advance(&self, x: &mut DVector<f64>, scratch: &mut DVector<f64>, q0: &Inputs, slope: &Inputs) {
         let n = x.len();
         scratch.copy_from(x);

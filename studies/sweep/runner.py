@@ -273,8 +273,9 @@ def execute_run(runners, settings, spec):
         row.update(metrics)
     done = time.perf_counter()
     row.update({"steps": n, "wall_s": done - began, "road_s": road_done - began + engine_road,
-                "fmu_s": fmu_done - road_done - engine_road - engine_metrics, "metrics_s": done - fmu_done + engine_metrics, "engine_s": engine_s, "worker": f"{socket.gethostname()}:{os.getpid()}",
-                "instance_run": instance_run, "error": error})
+                "fmu_s": fmu_done - road_done - engine_road - engine_metrics,
+                "metrics_s": done - fmu_done + engine_metrics, "engine_s": engine_s,
+                "worker": f"{socket.gethostname()}:{os.getpid()}", "instance_run": instance_run, "error": error})
     return row
 
 

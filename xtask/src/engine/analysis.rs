@@ -65,13 +65,6 @@ impl Basics {
         self.count += 1;
     }
 
-    /// The basics of `x`, as [`add`](Self::add) sums them.
-    pub fn of(x: &[f64]) -> Basics {
-        let mut basics = Basics::default();
-        x.iter().for_each(|&v| basics.add(v));
-        basics
-    }
-
     fn metrics(&self) -> OutputMetrics {
         let mean_square = if self.count == 0 { 0.0 } else { self.squares / self.count as f64 };
         OutputMetrics {

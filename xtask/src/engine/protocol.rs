@@ -135,8 +135,9 @@ fn read_rows(path: &str) -> Result<Vec<[f64; 4]>, String> {
 }
 
 /// The answer to a case: `{"id", "error", "copied", "seconds", "road_seconds", "metrics_seconds",
-/// "instance_run", "initial", "out_of_range", "outputs": {name: metrics}}`; `out_of_range` is `{"any": share, condition: share, …}` for an FMU that says when
-/// its model leaves its range, else null.
+/// "instance_run", "initial", "out_of_range", "outputs": {name: metrics}}`; `out_of_range` is
+/// `{"any": share, condition: share, …}` for an FMU that says when its model leaves its range,
+/// else null.
 pub fn answer(id: &str, outputs: &[String], result: &Result<Outcome, String>) -> String {
     let mut json = format!("{{\"id\":{}", string(id));
     match result {

@@ -210,9 +210,9 @@ impl<'fmu> Engine<'fmu> {
             }
             if k >= case.skip {
                 basics.iter_mut().zip(&y).for_each(|(basics, &value)| basics.add(value));
-            }
-            if monitored.is_some() && k >= case.skip {
-                range.add(y[outputs.len()]);
+                if monitored.is_some() {
+                    range.add(y[outputs.len()]);
+                }
             }
         }
         let status = instance.terminate();
