@@ -9,6 +9,7 @@
 use super::air_spring::AirSpring;
 use super::dof::{self, N};
 use super::elements::{self, Matrix14, Vector14};
+use super::kernels::{self, dispatch, Kernel};
 use super::params::{Params, Suspension};
 use super::weighting::Wk;
 use nalgebra::{DMatrix, DVector, RowSVector, SVector};
@@ -75,9 +76,33 @@ impl SprungRows {
     }
 
     fn times(&self, vectors: [&[f64]; 3]) -> [f64; SPRUNG] {
-        let (body, cargo) = (self.body.times(vectors), self.cargo.times(vectors));
-        std::array::from_fn(|k| if k < body.len() { body[k] } else { cargo[k - body.len()] })
+        self.times_on(kernels::current(), vectors)
     }
+
+    /// The same on a given kernel path (every path gives the same bits).
+    fn times_on(&self, kernel: Kernel, vectors: [&[f64]; 3]) -> [f64; SPRUNG] {
+        sprung_product(kernel, self, vectors)
+    }
+}
+
+dispatch! {
+    /// Every output read after a step needs these ten rows: their blocks at the vector width
+    /// of the step's own product (each sum still in column order, so the same bits).
+    fn sprung_product(rows: &SprungRows, vectors: [&[f64]; 3]) -> [f64; SPRUNG] {
+        baseline: both_blocks,
+        avx2: both_blocks,
+        avx512: both_blocks,
+    }
+}
+
+#[inline(always)]
+fn both_blocks(rows: &SprungRows, vectors: [&[f64]; 3]) -> [f64; SPRUNG] {
+    let (body, cargo) = (rows.body.times(vectors), rows.cargo.times(vectors));
+    let mut out = [0.0; SPRUNG];
+    let (top, bottom) = out.split_at_mut(body.len());
+    top.copy_from_slice(&body);
+    bottom.copy_from_slice(&cargo);
+    out
 }
 
 /// Rows `first..first + R` of [A Bq Bq̇]: the columns that are not zero in all of them, with
@@ -336,7 +361,7 @@ impl StateSpace {
         ];
         // Without input rates (the usual case) their terms are zeros: skip them.
         let used = if is_zero(q_rate) { 2 } else { 3 };
-        matvec::truck_first(super::kernels::current(), out.as_mut_slice(), &parts[..used], self.weighting);
+        matvec::truck_first(kernels::current(), out.as_mut_slice(), &parts[..used], self.weighting);
     }
 
     /// Z̈ of the sprung degrees of freedom (seat, body, cargo: index `dof − dof::SEAT`), the

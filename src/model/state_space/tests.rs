@@ -29,10 +29,14 @@ fn sprung_accelerations_are_rows_of_the_derivative() {
         let (q, rate) = (inputs([0.01, -0.02, 0.005, 0.0]), inputs([0.1, 0.0, -0.2, 0.3]));
         for rate in [Inputs::zeros(), rate] {
             let xdot = ss.derivative(&x, &q, &rate);
-            let zdd = ss.sprung_accelerations(&x, &q, &rate);
-            for (k, &value) in zdd.iter().enumerate() {
-                assert_eq!(value, xdot[N + dof::SEAT + k], "{rear:?} row {k}");
+            // On every kernel path: the same bits as the derivative's (and the baseline's).
+            for kernel in Kernel::available() {
+                let zdd = ss.sprung.times_on(kernel, [x.as_slice(), q.as_slice(), rate.as_slice()]);
+                for (k, &value) in zdd.iter().enumerate() {
+                    assert_eq!(value, xdot[N + dof::SEAT + k], "{rear:?} row {k} on {}", kernel.name());
+                }
             }
+            assert_eq!(ss.sprung_accelerations(&x, &q, &rate)[..], xdot.as_slice()[N + dof::SEAT..N + N]);
         }
     }
 }
