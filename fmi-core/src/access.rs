@@ -9,27 +9,66 @@ use super::variables::{Causality, ValueType, Variable};
 use super::{Model, ModelResult, Outcome};
 
 /// Every Real handed to the host with OK is finite: anything else is an error naming it.
+/// (Inline, with the message out of line: every value of every get passes here.)
+#[inline]
 pub fn finite(v: &Variable, what: &str, value: f64) -> ModelResult<f64> {
     if value.is_finite() {
         Ok(value)
     } else {
-        Err(format!("{what}{} is {value}, not a finite number: the model cannot go on from here", v.name))
+        Err(not_finite(v, what, value))
     }
 }
 
+#[cold]
+fn not_finite(v: &Variable, what: &str, value: f64) -> String {
+    format!("{what}{} is {value}, not a finite number: the model cannot go on from here", v.name)
+}
+
 /// The variable of `vr` if it has one of `types` (the first names the expected type).
+#[inline]
 pub fn variable<M: Model>(vr: u32, types: &[ValueType]) -> ModelResult<&'static Variable> {
     match M::VARIABLES.get(vr as usize) {
         Some(v) if types.contains(&v.value_type) => Ok(v),
-        Some(v) => {
-            Err(format!("value reference {vr} ({}) is a {:?} variable, not {:?}", v.name, v.value_type, types[0]))
-        }
-        None => Err(format!("unknown value reference {vr}")),
+        v => Err(not_of(vr, v, types)),
+    }
+}
+
+#[cold]
+fn not_of(vr: u32, v: Option<&Variable>, types: &[ValueType]) -> String {
+    match v {
+        Some(v) => format!("value reference {vr} ({}) is a {:?} variable, not {:?}", v.name, v.value_type, types[0]),
+        None => format!("unknown value reference {vr}"),
     }
 }
 
 /// Integer and Enumeration variables share the integer accessors of FMI 2.0.
 pub const INTEGERS: [ValueType; 2] = [ValueType::Integer, ValueType::Enumeration];
+
+/// Why [`Life::check_set`] refused a value.
+#[derive(Clone, Copy)]
+enum Refused {
+    NotSettable,
+    Fixed,
+    NotContinuous,
+    NotFinite,
+    OutOfRange,
+}
+
+impl Refused {
+    #[cold]
+    fn message(self, v: &Variable, value: f64) -> String {
+        let name = v.name;
+        match self {
+            Refused::NotSettable => format!("{name} is a {:?} and cannot be set", v.causality),
+            Refused::Fixed => format!("{name} is a fixed {:?} and cannot change after initialization", v.causality),
+            Refused::NotContinuous => {
+                format!("{name} is not a continuous input: it may change in event mode, not in continuous-time mode")
+            }
+            Refused::NotFinite => format!("{name} = {value} is not a finite number"),
+            Refused::OutOfRange => format!("{name} = {value} is outside {}", v.expected()),
+        }
+    }
+}
 
 /// Whether the host's time `a` is ours, `b`, "up to rounding" for a step of `h`: both add up
 /// step sizes (or count them in integer nanoseconds), which differ by a few ulps of the time,
@@ -112,28 +151,24 @@ impl<M: Model> Life<M> {
         !self.failed && matches!(self.phase, Phase::Running { continuous_time: true, terminated: false, .. })
     }
 
-    /// May `v` take `value` now? Checks causality, the life-cycle phase and the declared range.
+    /// May `v` take `value` now? Checks causality, the life-cycle phase and the declared range
+    /// (every value of every set passes here: the checks inline, the messages out of line).
     #[inline]
     fn check_set(&self, v: &Variable, value: f64) -> ModelResult<()> {
-        if !v.is_settable() {
-            return Err(format!("{} is a {:?} and cannot be set", v.name, v.causality));
-        }
-        if !v.is_settable_while_running() && matches!(self.phase, Phase::Running { .. }) {
-            return Err(format!("{} is a fixed {:?} and cannot change after initialization", v.name, v.causality));
-        }
-        if !v.is_continuous_input() && self.in_continuous_time() {
-            return Err(format!(
-                "{} is not a continuous input: it may change in event mode, not in continuous-time mode",
-                v.name
-            ));
-        }
-        if !value.is_finite() {
-            return Err(format!("{} = {value} is not a finite number", v.name));
-        }
-        if v.range_violation(value).is_some() {
-            return Err(format!("{} = {value} is outside {}", v.name, v.expected()));
-        }
-        Ok(())
+        let refused = if !v.is_settable() {
+            Some(Refused::NotSettable)
+        } else if !v.is_settable_while_running() && matches!(self.phase, Phase::Running { .. }) {
+            Some(Refused::Fixed)
+        } else if !v.is_continuous_input() && self.in_continuous_time() {
+            Some(Refused::NotContinuous)
+        } else if !value.is_finite() {
+            Some(Refused::NotFinite)
+        } else if v.range_violation(value).is_some() {
+            Some(Refused::OutOfRange)
+        } else {
+            None
+        };
+        refused.map_or(Ok(()), |why| Err(why.message(v, value)))
     }
 
     pub fn get_reals(&mut self, vrs: &[u32], values: &mut [f64]) -> ModelResult<()> {

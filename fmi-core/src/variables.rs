@@ -50,16 +50,19 @@ pub struct Variable {
 
 impl Variable {
     /// Whether the FMU accepts fmi2Set* for it at all.
+    #[inline]
     pub fn is_settable(&self) -> bool {
         matches!(self.causality, Causality::Parameter | Causality::Input)
     }
 
     /// Whether it may still change after initialization.
+    #[inline]
     pub fn is_settable_while_running(&self) -> bool {
         self.causality == Causality::Input || self.variability == Variability::Tunable
     }
 
     /// A continuous-time input: what may change while a solver integrates (Model Exchange).
+    #[inline]
     pub fn is_continuous_input(&self) -> bool {
         self.causality == Causality::Input && self.variability == Variability::Continuous
     }
@@ -76,6 +79,7 @@ impl Variable {
     }
 
     /// The declared range, if the value lies outside it.
+    #[inline]
     pub fn range_violation(&self, value: f64) -> Option<(f64, f64)> {
         let (lo, hi) = (self.min.unwrap_or(f64::NEG_INFINITY), self.max.unwrap_or(f64::INFINITY));
         (!(lo..=hi).contains(&value)).then_some((lo, hi))

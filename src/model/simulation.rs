@@ -35,8 +35,10 @@ fn within_bound(v: f64) -> bool {
     v.abs() <= MAX_STATE
 }
 
+/// Every value within the bound, as one fold without early exit (it vectorizes: every step
+/// asks, and the answer is nearly always yes).
 fn within_bounds(x: &[f64]) -> bool {
-    x.iter().all(|&v| within_bound(v))
+    x.iter().fold(true, |all, &v| all & within_bound(v))
 }
 
 /// What the pneumatics' coefficients depend on beyond the fixed parameters: the orifice
