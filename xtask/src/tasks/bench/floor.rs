@@ -42,41 +42,48 @@ impl FloorModel {
     }
 }
 
-/// x ← Φ·x + Γ·q as a sum of columns scaled by the state (vectorises without reassociation):
-/// the truck's columns over every row, the weighting's over its own rows.
+/// x ← Φ·x + Γ·q as a sum of columns scaled by the state (vectorises without reassociation),
+/// in two blocks as the FMU's kernel goes: the truck's rows over the truck's columns, then the
+/// weighting's rows over all of them, each block's sums in registers. (The truck's columns over
+/// all 40 rows at once let the compiler shuffle the weighting's sums between registers, and
+/// the "floor" cost 2.5× the arithmetic.)
 #[inline(always)]
 fn by_columns(m: &FloorModel, x: &[f64; N], q: &[f64; 4]) -> [f64; N] {
     let mut y = [0.0; N];
-    for (column, &xj) in m.phi_columns[..TRUCK].iter().zip(x) {
-        for (yi, a) in y.iter_mut().zip(column) {
-            *yi += a * xj;
-        }
-    }
-    let (_, weighting) = y.split_at_mut(TRUCK);
-    let weighting: &mut [f64; N - TRUCK] = weighting.try_into().expect("the weighting's rows");
-    for (column, &xj) in m.phi_columns[TRUCK..].iter().zip(&x[TRUCK..]) {
-        let tail: &[f64; N - TRUCK] = column[TRUCK..].try_into().expect("the weighting's rows");
-        for (yi, a) in weighting.iter_mut().zip(tail) {
-            *yi += a * xj;
-        }
-    }
-    for (column, &qk) in m.gamma_columns.iter().zip(q) {
-        for (yi, g) in y.iter_mut().zip(column) {
-            *yi += g * qk;
-        }
-    }
+    let (truck, weighting) = y.split_at_mut(TRUCK);
+    rows::<TRUCK>(truck.try_into().expect("the truck's rows"), m, 0, x, q);
+    rows::<{ N - TRUCK }>(weighting.try_into().expect("the weighting's rows"), m, TRUCK, x, q);
     y
+}
+
+/// Rows `first..first + R` of Φ·x + Γ·q added into `y`, column after column: Φ's columns of
+/// the states that feed these rows (the truck's alone for the truck's rows), then Γ's.
+#[inline(always)]
+fn rows<const R: usize>(y: &mut [f64; R], m: &FloorModel, first: usize, x: &[f64; N], q: &[f64; 4]) {
+    let feeding = if first < TRUCK { TRUCK } else { N };
+    let columns = m.phi_columns[..feeding].iter().zip(&x[..feeding]).chain(m.gamma_columns.iter().zip(q));
+    for (column, &s) in columns {
+        let column: &[f64; R] = column[first..first + R].try_into().expect("R rows");
+        for (yi, a) in y.iter_mut().zip(column) {
+            *yi += a * s;
+        }
+    }
 }
 
 /// `n` steps of a form of the floor from the road's entry `k`, the state kept in place. The loop
 /// is compiled with the form, so what is timed is the arithmetic (and the road's read), not a
 /// call and a 320-byte value through memory at every step (which made the floor cost more than
-/// the model's own step).
+/// the model's own step); the road's index wraps without a division.
 #[inline(always)]
 fn steps(form: Form, m: &FloorModel, x: &mut [f64; N], road: &[[f64; 4]], k: usize, n: usize) {
     let mut state = *x;
-    for i in 0..n {
-        state = form(m, &state, &road[(k + i) % road.len()]);
+    let mut at = k % road.len();
+    for _ in 0..n {
+        state = form(m, &state, &road[at]);
+        at += 1;
+        if at == road.len() {
+            at = 0;
+        }
     }
     *x = state;
 }
@@ -165,6 +172,27 @@ pub(super) fn floor(road: &[[f64; 4]], kernel: Kernel) -> Batch<'_> {
         k = (k + n) % road.len();
         Ok(())
     })
+}
+
+/// The FMU's own product alone: [`ExactStep::advance`](vehicle_cargo::model::exact::ExactStep)
+/// of the model's matrices on the FMU's kernel path, the state in place (what of a step is
+/// the floor's arithmetic, with the FMU's code and data).
+pub(super) fn exact_product(road: &[[f64; 4]]) -> Result<Batch<'_>> {
+    use vehicle_cargo::model::exact::ExactStep;
+    use vehicle_cargo::model::state_space::StateSpace;
+    use vehicle_cargo::model::{Inputs, Params, OPEN};
+    let ss = StateSpace::new(&Params::default(), OPEN);
+    let step = ExactStep::new(&ss, STEP).ok_or("the exact discretization of the default model")?;
+    let (mut x, mut scratch) = (nalgebra::DVector::zeros(ss.states()), nalgebra::DVector::zeros(ss.states()));
+    let mut k = 0usize;
+    Ok(Box::new(move |n| {
+        for _ in 0..n {
+            step.advance(&mut x, &mut scratch, &Inputs::from(road[k]), &Inputs::zeros());
+            k = if k + 1 == road.len() { 0 } else { k + 1 };
+        }
+        black_box(&x);
+        Ok(())
+    }))
 }
 
 /// The model's own step in process, without the C ABI and the FMI layer: Simulation::step and

@@ -8,7 +8,7 @@ use super::memory::Memory;
 use super::sampling::{median, ratio, Timing};
 use super::timings::NEW_STEP_SIZE;
 use super::timings::{Timings, C_ABI_STEPS, FLOOR_COLUMNS, FLOOR_NATIVE, FLOOR_ROWS, MODEL, NEW_RF, NEW_RF_RK4};
-use super::timings::{NEW_VALVE, NONLINEAR_STEPS, SAME_RF, SWITCHED_VALVES};
+use super::timings::{EXACT_PRODUCT, NEW_VALVE, NONLINEAR_STEPS, SAME_RF, SWITCHED_VALVES};
 
 pub(super) fn table(timings: &Timings, memory: &Memory, fmpy: &Fmpy, repetitions: usize) -> String {
     let ns = |t: Timing| format!("{:.0} ns (±{:.0} %)", t.median, 50.0 * t.spread);
@@ -36,17 +36,23 @@ pub(super) fn table(timings: &Timings, memory: &Memory, fmpy: &Fmpy, repetitions
             "",
         );
     }
-    row(
-        "the model's step in Rust without the C ABI (exact, air): Simulation::step + output accelerations",
-        ns(Timing::of(timings.of(MODEL))),
-        times_floor(MODEL),
-        "",
-    );
     // Against the native floor where the CPU has one (the goal's), else the baseline's.
     let times_native = |name: &str| match timings.native_floor() {
         Some(native) => format!("{}, {:.2}× native floor", times_floor(name), ratio(timings.of(name), native)),
         None => times_floor(name),
     };
+    row(
+        "the FMU's own product alone (exact, air): ExactStep::advance on the FMU's kernel path, the model's matrices",
+        ns(Timing::of(timings.of(EXACT_PRODUCT))),
+        times_native(EXACT_PRODUCT),
+        "",
+    );
+    row(
+        "the model's step in Rust without the C ABI (exact, air): Simulation::step + output accelerations",
+        ns(Timing::of(timings.of(MODEL))),
+        times_native(MODEL),
+        "",
+    );
     for (i, (name, _, _)) in C_ABI_STEPS.into_iter().enumerate() {
         row(
             &format!("step through the C ABI: {name}"),

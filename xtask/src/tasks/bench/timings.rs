@@ -2,7 +2,7 @@
 //! steps per suspension and integrator, and steps that need a new discretization.
 
 use super::c_abi::{new_discretization, running, stepping, Extra, Novelty};
-use super::floor::{floor, floor_by_columns, floor_by_rows, model_step, native_floor};
+use super::floor::{exact_product, floor, floor_by_columns, floor_by_rows, model_step, native_floor};
 use super::sampling::{samples, Batch};
 use crate::host::Library;
 use crate::model::Suspension;
@@ -20,6 +20,7 @@ pub(super) const FLOOR_COLUMNS: &str = "floor by columns";
 pub(super) const FLOOR_ROWS: &str = "floor by rows";
 pub(super) const FLOOR_NATIVE: &str = "floor by columns, native";
 pub(super) const MODEL: &str = "model in Rust";
+pub(super) const EXACT_PRODUCT: &str = "the exact step's product";
 pub(super) const NEW_STEP_SIZE: &str = "new step size";
 pub(super) const NEW_RF: &str = "new RF";
 pub(super) const NEW_RF_RK4: &str = "new RF, rk4";
@@ -42,6 +43,7 @@ impl Timings {
         let mut batches: Vec<(&'static str, Batch)> = vec![
             (FLOOR_COLUMNS, floor(road, floor_by_columns)),
             (FLOOR_ROWS, floor(road, floor_by_rows)),
+            (EXACT_PRODUCT, exact_product(road)?),
             (MODEL, model_step(road)?),
         ];
         let native = native_floor();
