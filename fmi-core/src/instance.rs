@@ -80,15 +80,14 @@ impl<M: Model, S: Standard> Instance<M, S> {
     /// anything, else OK.
     pub fn news(&mut self) -> Status {
         let news = self.life.news();
+        if news.is_empty() {
+            return Status::Ok;
+        }
         let time = (self.life.time * 1e6).round() / 1e6;
         for message in &news {
             self.log.log(Status::Warning, &format!("{} at t = {time} s: {message}", self.function));
         }
-        if news.is_empty() {
-            Status::Ok
-        } else {
-            Status::Warning
-        }
+        Status::Warning
     }
 
     /// A communication step (both standards), then what the model says of its end; a step the
