@@ -19,7 +19,8 @@ pub(super) fn table(timings: &Timings, memory: &Memory, fmpy: &Fmpy, repetitions
     let mut row = |what: &str, value: String, ratio: String, target: &str| {
         rows.push([what.to_owned(), value, ratio, target.to_owned()]);
     };
-    let times_floor = |name: &str| format!("{:.2}× floor", ratio(timings.of(name), &floor));
+    let times_floor_of = |samples: &[f64]| format!("{:.2}× floor", ratio(samples, &floor));
+    let times_floor = |name: &str| times_floor_of(timings.of(name));
 
     row(
         "floor: the truck's 32×32 state update, the weighting's 8×40, the 40×4 input term, in plain Rust, by columns",
@@ -28,25 +29,36 @@ pub(super) fn table(timings: &Timings, memory: &Memory, fmpy: &Fmpy, repetitions
         "",
     );
     row("floor: the same by row dot products", ns(Timing::of(timings.of(FLOOR_ROWS))), times_floor(FLOOR_ROWS), "");
-    if let (Some(width), Some(native)) = (timings.native, timings.native_floor()) {
-        row(
-            &format!("native floor: the same by columns compiled for {width}, the widest the step runs on here (no fused multiply–add)"),
-            ns(Timing::of(native)),
-            times_floor(FLOOR_NATIVE),
-            "",
-        );
-    }
+    let native = timings.native_floor();
     // Against the native floor where the CPU has one (the goal's), else the baseline's.
-    let times_native = |name: &str| match timings.native_floor() {
+    let times_native = |name: &str| match &native {
         Some(native) => format!("{}, {:.2}× native floor", times_floor(name), ratio(timings.of(name), native)),
         None => times_floor(name),
     };
+    if let Some(width) = timings.native {
+        row(
+            &format!(
+                "the same by columns compiled for {width}, the widest the step runs on here (no fused multiply–add)"
+            ),
+            ns(Timing::of(timings.of(FLOOR_NATIVE))),
+            times_native(FLOOR_NATIVE),
+            "",
+        );
+    }
     row(
         "the FMU's own product alone (exact, air): ExactStep::advance on the FMU's kernel path, the model's matrices",
         ns(Timing::of(timings.of(EXACT_PRODUCT))),
         times_native(EXACT_PRODUCT),
         "",
     );
+    if let Some(native) = &native {
+        row(
+            "native floor: the faster of the two above in each repetition (the same arithmetic)",
+            ns(Timing::of(native)),
+            times_floor_of(native),
+            "",
+        );
+    }
     row(
         "the model's step in Rust without the C ABI (exact, air): Simulation::step + output accelerations",
         ns(Timing::of(timings.of(MODEL))),

@@ -89,8 +89,11 @@ impl Timings {
         self.of(FLOOR_COLUMNS).iter().zip(self.of(FLOOR_ROWS)).map(|(a, b)| a.min(*b)).collect()
     }
 
-    /// The native floor of each repetition, when there is one.
-    pub(super) fn native_floor(&self) -> Option<&[f64]> {
-        self.native.map(|_| self.of(FLOOR_NATIVE))
+    /// The native floor of each repetition, when there is one: the faster of the plain form
+    /// compiled for the FMU's path and the FMU's own product, the same arithmetic, so that the
+    /// compiler's choices for one of them cannot raise the floor (they once doubled it).
+    pub(super) fn native_floor(&self) -> Option<Vec<f64>> {
+        let product = self.of(EXACT_PRODUCT);
+        self.native.map(|_| self.of(FLOOR_NATIVE).iter().zip(product).map(|(a, b)| a.min(*b)).collect())
     }
 }
