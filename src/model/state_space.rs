@@ -9,7 +9,7 @@
 use super::air_spring::AirSpring;
 use super::dof::{self, N};
 use super::elements::{self, Matrix14, Vector14};
-use super::kernels::{self, dispatch, Kernel};
+use super::kernels::{self, dispatch};
 use super::params::{Params, Suspension};
 use super::weighting::Wk;
 use nalgebra::{DMatrix, DVector, RowSVector, SVector};
@@ -76,18 +76,14 @@ impl SprungRows {
     }
 
     fn times(&self, vectors: [&[f64]; 3]) -> [f64; SPRUNG] {
-        self.times_on(kernels::current(), vectors)
-    }
-
-    /// The same on a given kernel path (every path gives the same bits).
-    fn times_on(&self, kernel: Kernel, vectors: [&[f64]; 3]) -> [f64; SPRUNG] {
-        sprung_product(kernel, self, vectors)
+        sprung_product(kernels::current(), self, vectors)
     }
 }
 
 dispatch! {
     /// Every output read after a step needs these ten rows: their blocks at the vector width
-    /// of the step's own product (each sum still in column order, so the same bits).
+    /// of the step's own product (each sum still in column order, so every path gives the
+    /// same bits).
     fn sprung_product(rows: &SprungRows, vectors: [&[f64]; 3]) -> [f64; SPRUNG] {
         baseline: both_blocks,
         avx2: both_blocks,

@@ -2,6 +2,7 @@
 //! conservation, valves and static loads.
 
 use super::*;
+use crate::model::kernels::Kernel;
 use nalgebra::{Complex, DMatrix};
 
 /// The fast products give exactly nalgebra's bits, for the model's sizes and any other.
@@ -31,7 +32,7 @@ fn sprung_accelerations_are_rows_of_the_derivative() {
             let xdot = ss.derivative(&x, &q, &rate);
             // On every kernel path: the same bits as the derivative's (and the baseline's).
             for kernel in Kernel::available() {
-                let zdd = ss.sprung.times_on(kernel, [x.as_slice(), q.as_slice(), rate.as_slice()]);
+                let zdd = sprung_product(kernel, &ss.sprung, [x.as_slice(), q.as_slice(), rate.as_slice()]);
                 for (k, &value) in zdd.iter().enumerate() {
                     assert_eq!(value, xdot[N + dof::SEAT + k], "{rear:?} row {k} on {}", kernel.name());
                 }

@@ -1,6 +1,7 @@
 //! The in-process references a C-ABI step is measured against: the floor (the bare arithmetic of
 //! an exact step, x ← Φ·x + Γ·q, in two plain-Rust forms, the faster also compiled for the
-//! widest vectors of the CPU: the native floor) and the model's own Rust step. The
+//! vectors of the FMU's path), the FMU's own product alone (with the native form, the native
+//! floor) and the model's own Rust step. The
 //! floor has the model's shape: the truck's 32 states, which nothing else feeds, then the 8 of
 //! its seat's Wk weighting, which read every state; so the least work is the truck's rows over
 //! the truck's columns and the weighting's rows over all of them.
@@ -91,7 +92,7 @@ fn steps(form: Form, m: &FloorModel, x: &mut [f64; N], road: &[[f64; 4]], k: usi
 /// One step of a form of the floor.
 type Form = fn(&FloorModel, &[f64; N], &[f64; 4]) -> [f64; N];
 
-/// The floor by columns compiled for baseline x86-64 (as the FMU's own code is).
+/// The floor by columns compiled for baseline x86-64 (as the FMU's baseline path is).
 #[inline(never)]
 pub(super) fn floor_by_columns(m: &FloorModel, x: &mut [f64; N], road: &[[f64; 4]], k: usize, n: usize) {
     steps(by_columns, m, x, road, k, n)
