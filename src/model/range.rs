@@ -7,9 +7,9 @@
 use super::dof;
 use super::nonlinear::stops::EndStop;
 use super::params::{ModelType, Suspension};
-use super::sensors::{margins_over, static_cushion_compressions};
+use super::sensors::{static_cushion_compressions, Footprint};
 use super::simulation::Simulation;
-use super::state_space::Inputs;
+use super::state_space::{mechanical, tyre_force, Inputs};
 
 /// One condition of the mode's range; its value is its bit in the `out_of_range` output, so that
 /// one failing condition reads as its own number and several as their sum.
@@ -89,8 +89,11 @@ pub struct Monitor {
 #[derive(Clone, Debug)]
 struct Linear {
     static_loads: Inputs,
-    /// The cushions' static compressions (their margins at rest).
+    /// Each tyre's (stiffness, damping), q1–q4 order.
+    tyres: [(f64, f64); 4],
+    /// The cushions' static compressions (their margins at rest), and their footprint.
     static_margins: [f64; 2],
+    footprint: Footprint,
     /// P10 the chambers run at, and whether there are any (air springs).
     p10: Option<f64>,
     /// The free travel of each corner (q1–q4 order) the parameters give the real truck.
@@ -101,25 +104,27 @@ struct Linear {
     compressions: [Taps; 4],
 }
 
-/// The nonzero entries (state index, coefficient) of a row over the displacements, in order.
+/// The nonzero entries (displacement, coefficient) of a suspension's geometry row, in order:
+/// its wheel and the body's heave, pitch and roll at the corner (a zero arm leaves a zero
+/// coefficient, which adds nothing). A fixed count, so that the sum unrolls.
 #[derive(Clone, Copy, Debug)]
-struct Taps {
-    entries: [(usize, f64); dof::N],
-    len: usize,
-}
+struct Taps([(usize, f64); Taps::MAX]);
 
 impl Taps {
+    const MAX: usize = 4;
+
     fn of(row: &[f64]) -> Self {
-        let mut taps = Taps { entries: [(0, 0.0); dof::N], len: 0 };
-        for (i, &c) in row.iter().enumerate().filter(|(_, c)| **c != 0.0) {
-            taps.entries[taps.len] = (i, c);
-            taps.len += 1;
+        let nonzero = || row.iter().enumerate().filter(|(_, c)| **c != 0.0);
+        assert!(nonzero().count() <= Taps::MAX, "a corner's geometry has four terms");
+        let mut taps = [(0, 0.0); Taps::MAX];
+        for (tap, (i, &c)) in taps.iter_mut().zip(nonzero()) {
+            *tap = (i, c);
         }
-        taps
+        Taps(taps)
     }
 
-    fn apply(&self, x: &[f64]) -> f64 {
-        self.entries[..self.len].iter().map(|&(i, c)| c * x[i]).sum()
+    fn apply(&self, z: &[f64; dof::N]) -> f64 {
+        self.0.iter().map(|&(i, c)| c * z[i]).sum()
     }
 }
 
@@ -130,9 +135,11 @@ impl Monitor {
         let rear = EndStop { bump: p.bump_clearance_rear, rebound: p.rebound_clearance_rear };
         let linear = (p.model_type == ModelType::Linear).then(|| Linear {
             static_loads: sim.static_wheel_loads().unwrap_or_else(Inputs::zeros),
+            tyres: sim.state_space().tyres(),
             p10: (p.rear_suspension == Suspension::Air).then(|| p.p10_used()),
             stops: [front, front, rear, rear],
             static_margins: static_cushion_compressions(p),
+            footprint: Footprint::of(p),
             compressions: sim.state_space().geometry.map(|row| Taps::of(row.as_slice())),
         });
         Monitor { linear, reported: 0 }
@@ -142,22 +149,13 @@ impl Monitor {
     /// while the mode holds. Every step asks, so each condition is a branch-free fold over
     /// values computed once in [`Monitor::new`].
     pub fn code(&self, sim: &Simulation, q: &Inputs, q_rate: &Inputs) -> u32 {
-        let x = &sim.state().as_slice()[..dof::N];
-        let bit = |failed: bool, condition: Condition| if failed { condition.bit() } else { 0 };
-        let large = ANGLES.iter().fold(false, |any, &(i, _)| any | (x[i].abs() >= LARGE_ANGLE));
-        let mut code = bit(large, Condition::LargeAngle);
-        let Some(linear) = &self.linear else { return code };
-        let margins = margins_over(sim.params(), linear.static_margins, sim.state());
-        code |= bit(margins[0] <= 0.0 || margins[1] <= 0.0, Condition::CushionLiftOff);
-        let loads = linear.static_loads + sim.wheel_loads(q, q_rate);
-        code |= bit(loads.iter().fold(false, |any, &load| any | (load <= 0.0)), Condition::TyreLiftOff);
-        if let Some(p10) = linear.p10 {
-            let far = |p: f64| (p - p10).abs() >= PRESSURE_BAND * p10;
-            let pressures = sim.pressures();
-            code |= bit(pressures.iter().fold(false, |any, &(p1, p2)| any | far(p1) | far(p2)), Condition::PressureFar);
+        let (z, v) = mechanical(sim.state().as_slice());
+        let large = ANGLES.iter().fold(false, |any, &(i, _)| any | (z[i].abs() >= LARGE_ANGLE));
+        let code = bit(large, Condition::LargeAngle);
+        match &self.linear {
+            Some(linear) => code | linear.code(sim, z, v, q, q_rate),
+            None => code,
         }
-        let past = |w: usize| linear.stops[w].penetration(linear.compressions[w].apply(x)) != 0.0;
-        code | bit(past(0) | past(1) | past(2) | past(3), Condition::EndStop)
     }
 
     /// What to tell the user at the current point: each failing condition not reported before,
@@ -243,6 +241,35 @@ impl Monitor {
             "the {mode} model leaves its range (out_of_range += {}): {what}; reported once per run, out_of_range says when at every step",
             condition.bit()
         )
+    }
+}
+
+/// `condition`'s bit if it failed.
+fn bit(failed: bool, condition: Condition) -> u32 {
+    if failed {
+        condition.bit()
+    } else {
+        0
+    }
+}
+
+impl Linear {
+    /// The linear model's own conditions at displacements z and velocities v of `sim`'s state.
+    fn code(&self, sim: &Simulation, z: &[f64; dof::N], v: &[f64; dof::N], q: &Inputs, q_rate: &Inputs) -> u32 {
+        let margins = self.footprint.margins(self.static_margins, z);
+        let mut code = bit((margins[0] <= 0.0) | (margins[1] <= 0.0), Condition::CushionLiftOff);
+        let unloaded = (0..4).fold(false, |any, w| {
+            let i = dof::WHEELS[w];
+            any | (self.static_loads[w] + tyre_force(self.tyres[w], q[w], q_rate[w], z[i], v[i]) <= 0.0)
+        });
+        code |= bit(unloaded, Condition::TyreLiftOff);
+        if let Some(p10) = self.p10 {
+            let far = |p: f64| (p - p10).abs() >= PRESSURE_BAND * p10;
+            let pressures = sim.pressures();
+            code |= bit(pressures.iter().fold(false, |any, &(p1, p2)| any | far(p1) | far(p2)), Condition::PressureFar);
+        }
+        let past = |w: usize| self.stops[w].penetration(self.compressions[w].apply(z)) != 0.0;
+        code | bit(past(0) | past(1) | past(2) | past(3), Condition::EndStop)
     }
 }
 

@@ -3,6 +3,7 @@
 
 use super::dof;
 use super::params::Params;
+use super::state_space::mechanical;
 use nalgebra::DVector;
 
 /// Static compression of the cushion under the lower layer (carrying both layers) and of the
@@ -17,46 +18,64 @@ pub fn static_cushion_compressions(p: &Params) -> [f64; 2] {
 /// static compression plus the dynamic one, lower surface minus upper surface at (ξ, η) ∈
 /// {±a}×{±b} about the cargo's centre of mass. Below zero a corner has lifted off.
 pub fn cushion_margins(p: &Params, x: &DVector<f64>) -> [f64; 2] {
-    margins_over(p, static_cushion_compressions(p), x)
-}
-
-/// The margins over the static compressions `statics`, for a caller that checks them every
-/// step and computes the statics once.
-pub fn margins_over(p: &Params, statics: [f64; 2], x: &DVector<f64>) -> [f64; 2] {
-    let lowest = lowest_corners(p, x);
-    std::array::from_fn(|k| statics[k] + compression(p, x, k, lowest[k]))
+    Footprint::of(p).margins(static_cushion_compressions(p), displacements(x))
 }
 
 /// The margins' rates for the state moving at ẋ: the rate of each cushion's lowest corner
 /// (their right derivative where two corners tie).
 pub fn cushion_margin_rates(p: &Params, x: &DVector<f64>, xdot: &DVector<f64>) -> [f64; 2] {
-    let lowest = lowest_corners(p, x);
-    std::array::from_fn(|k| compression(p, xdot, k, lowest[k]))
+    let footprint = Footprint::of(p);
+    let lowest = footprint.lowest_corners(displacements(x));
+    std::array::from_fn(|k| footprint.compression(displacements(xdot), k, lowest[k]))
 }
 
-/// The dynamic compression of cushion `k` (0 lower, 1 upper) at a corner: the surface below
-/// minus the surface above, each at (ξ, η) from its heave, pitch and roll (the floor's origin
-/// is the body's centre, L9 ahead of the cargo's).
-fn compression(p: &Params, x: &DVector<f64>, k: usize, (xi, eta): (f64, f64)) -> f64 {
-    let surface = |z: usize, x0: f64| x[z] - (x0 + xi) * x[z + 1] + eta * x[z + 2];
-    match k {
-        0 => surface(dof::BODY_Z, -p.l9) - surface(dof::CARGO1_Z, 0.0),
-        _ => surface(dof::CARGO1_Z, 0.0) - surface(dof::CARGO2_Z, 0.0),
+fn displacements(x: &DVector<f64>) -> &[f64; dof::N] {
+    mechanical(x.as_slice()).0
+}
+
+/// What the margins need of the parameters: the footprint's half sizes and where the floor's
+/// origin (the body's centre) lies, ahead of the cargo's by L9. Taken once by a caller that
+/// checks the margins every step (model::range).
+#[derive(Clone, Copy, Debug)]
+pub struct Footprint {
+    a: f64,
+    b: f64,
+    l9: f64,
+}
+
+impl Footprint {
+    pub fn of(p: &Params) -> Self {
+        Footprint { a: p.cargo_length / 2.0, b: p.cargo_width / 2.0, l9: p.l9 }
     }
-}
 
-/// Each cushion's corner of least compression among (±a, ±b) about the cargo's centre of mass.
-/// The compression is linear in (ξ, η), so that corner lies against its slopes (the pitch and
-/// roll differences across the cushion), at +a or +b where a slope is zero; found without
-/// comparing four corners, since every step checks it (model::range).
-fn lowest_corners(p: &Params, x: &DVector<f64>) -> [(f64, f64); 2] {
-    let (a, b) = (p.cargo_length / 2.0, p.cargo_width / 2.0);
-    let layers = [(dof::BODY_Z, dof::CARGO1_Z), (dof::CARGO1_Z, dof::CARGO2_Z)];
-    layers.map(|(below, above)| {
-        // ∂compression/∂ξ and ∂/∂η of `compression` (pitch follows heave, roll follows pitch).
-        let (d_xi, d_eta) = (x[above + 1] - x[below + 1], x[below + 2] - x[above + 2]);
-        (if d_xi > 0.0 { -a } else { a }, if d_eta > 0.0 { -b } else { b })
-    })
+    /// The margins over the static compressions `statics` at displacements `z`.
+    pub fn margins(&self, statics: [f64; 2], z: &[f64; dof::N]) -> [f64; 2] {
+        let lowest = self.lowest_corners(z);
+        std::array::from_fn(|k| statics[k] + self.compression(z, k, lowest[k]))
+    }
+
+    /// The dynamic compression of cushion `k` (0 lower, 1 upper) at a corner: the surface
+    /// below minus the surface above, each at (ξ, η) from its heave, pitch and roll.
+    fn compression(&self, z: &[f64; dof::N], k: usize, (xi, eta): (f64, f64)) -> f64 {
+        let surface = |i: usize, x0: f64| z[i] - (x0 + xi) * z[i + 1] + eta * z[i + 2];
+        match k {
+            0 => surface(dof::BODY_Z, -self.l9) - surface(dof::CARGO1_Z, 0.0),
+            _ => surface(dof::CARGO1_Z, 0.0) - surface(dof::CARGO2_Z, 0.0),
+        }
+    }
+
+    /// Each cushion's corner of least compression among (±a, ±b) about the cargo's centre of
+    /// mass. The compression is linear in (ξ, η), so that corner lies against its slopes (the
+    /// pitch and roll differences across the cushion), at +a or +b where a slope is zero;
+    /// found without comparing four corners, since every step checks it.
+    fn lowest_corners(&self, z: &[f64; dof::N]) -> [(f64, f64); 2] {
+        let layers = [(dof::BODY_Z, dof::CARGO1_Z), (dof::CARGO1_Z, dof::CARGO2_Z)];
+        layers.map(|(below, above)| {
+            // ∂compression/∂ξ and ∂/∂η of `compression` (pitch follows heave, roll follows pitch).
+            let (d_xi, d_eta) = (z[above + 1] - z[below + 1], z[below + 2] - z[above + 2]);
+            (if d_xi > 0.0 { -self.a } else { self.a }, if d_eta > 0.0 { -self.b } else { self.b })
+        })
+    }
 }
 
 #[cfg(test)]
@@ -107,8 +126,10 @@ mod tests {
             let statics = static_cushion_compressions(&p);
             let margins = cushion_margins(&p, &x);
             for (c, margin) in margins.iter().enumerate() {
+                let footprint = Footprint::of(&p);
+                let z = displacements(&x);
                 let least =
-                    corners(&p).iter().map(|&corner| compression(&p, &x, c, corner)).fold(f64::INFINITY, f64::min);
+                    corners(&p).iter().map(|&corner| footprint.compression(z, c, corner)).fold(f64::INFINITY, f64::min);
                 let error = (margin - (statics[c] + least)).abs();
                 assert!(
                     error <= 16.0 * f64::EPSILON * statics[c],

@@ -149,6 +149,18 @@ impl<const R: usize> RowBlock<R> {
 /// accelerations are observed. Index `dof − dof::SEAT` in [`StateSpace::sprung_accelerations`].
 pub const SPRUNG: usize = N - dof::SEAT;
 
+/// The dynamic force of a tyre (stiffness, damping) on a wheel at z moving at v, from a road at
+/// q moving at q_rate: positive = more load.
+pub fn tyre_force((kt, ct): (f64, f64), q: f64, q_rate: f64, z: f64, v: f64) -> f64 {
+    kt * (q - z) + ct * (q_rate - v)
+}
+
+/// The displacements and the velocities of a state (the first 2N values: it has more).
+pub fn mechanical(x: &[f64]) -> (&[f64; N], &[f64; N]) {
+    let (z, rest) = x.split_first_chunk().expect("a state holds the displacements");
+    (z, rest.first_chunk().expect("and the velocities"))
+}
+
 /// Index of the main-chamber state of air corner j (0 = rear-left, 1 = rear-right); p2 follows it.
 pub fn pressure_state(j: usize) -> usize {
     2 * N + 2 * j
@@ -316,9 +328,13 @@ impl StateSpace {
     pub fn wheel_loads(&self, x: &DVector<f64>, q: &Inputs, q_rate: &Inputs) -> Inputs {
         Inputs::from_fn(|w, _| {
             let i = dof::WHEELS[w];
-            let (kt, ct) = self.tyres[w];
-            kt * (q[w] - x[i]) + ct * (q_rate[w] - x[N + i])
+            tyre_force(self.tyres[w], q[w], q_rate[w], x[i], x[N + i])
         })
+    }
+
+    /// Each tyre's (stiffness, damping), q1–q4 order.
+    pub fn tyres(&self) -> [(f64, f64); 4] {
+        self.tyres
     }
 
     /// The static tyre forces under gravity g: the statics K_static·Z = −g·(the masses of the

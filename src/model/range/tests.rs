@@ -145,12 +145,11 @@ fn the_checked_compressions_are_the_outputs() {
     let taps = &monitor.linear.as_ref().unwrap().compressions;
     let outputs = sim.compressions();
     for w in 0..4 {
-        let checked = taps[w].apply(&x.as_slice()[..dof::N]);
+        let checked = taps[w].apply(mechanical(x.as_slice()).0);
         assert!(
             (checked - outputs[w]).abs() <= 4.0 * f64::EPSILON * outputs[w].abs(),
             "corner {w}: {checked} vs {}",
             outputs[w]
         );
-        assert!(taps[w].len < dof::N, "corner {w}: the row has zeros to skip");
     }
 }
