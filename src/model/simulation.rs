@@ -5,6 +5,7 @@ use super::dof::{self, N};
 use super::drive::{LinearDrive, NonlinearDrive};
 use super::elements::{self, Vector14};
 use super::exact::ExactStep;
+use super::kernels::{self, dispatch};
 use super::nonlinear::{Nonlinear, EVENTS};
 use super::params::{Integrator, ModelType, ParamError, Params};
 use super::refusal::Refusal;
@@ -35,10 +36,23 @@ fn within_bound(v: f64) -> bool {
     v.abs() <= MAX_STATE
 }
 
-/// Every value within the bound, as one fold without early exit (it vectorizes: every step
-/// asks, and the answer is nearly always yes).
-fn within_bounds(x: &[f64]) -> bool {
+dispatch! {
+    /// Every value within the bound, as one fold without early exit that vectorizes at the
+    /// step's own width: every step asks, and the answer is nearly always yes.
+    fn within_bounds_on(x: &[f64]) -> bool {
+        baseline: all_within,
+        avx2: all_within,
+        avx512: all_within,
+    }
+}
+
+#[inline(always)]
+fn all_within(x: &[f64]) -> bool {
     x.iter().fold(true, |all, &v| all & within_bound(v))
+}
+
+fn within_bounds(x: &[f64]) -> bool {
+    within_bounds_on(kernels::current(), x)
 }
 
 /// What the pneumatics' coefficients depend on beyond the fixed parameters: the orifice
