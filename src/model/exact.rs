@@ -89,17 +89,18 @@ impl ExactStep {
         nalgebra::DMatrixView::from_slice(self.columns.as_slice(), n, n + 8)
     }
 
-    /// Advances x in place over one step; `scratch` is left holding the old state (no
-    /// allocation), which `Simulation::step` restores when the new one is not finite.
+    /// Advances x over one step; `scratch` is left holding the old state (no allocation, no
+    /// copy: the new state is written there and the two swap), which `Simulation::step`
+    /// restores when the new one is not finite.
     pub fn advance(&self, x: &mut DVector<f64>, scratch: &mut DVector<f64>, q0: &Inputs, slope: &Inputs) {
         let n = x.len();
-        scratch.copy_from(x);
         let (phi, gammas) = self.columns.as_slice().split_at(n * n);
         let (gamma0, gamma1) = gammas.split_at(4 * n);
-        let parts = [(phi, scratch.as_slice()), (gamma0, q0.as_slice()), (gamma1, slope.as_slice())];
+        let parts = [(phi, x.as_slice()), (gamma0, q0.as_slice()), (gamma1, slope.as_slice())];
         // Without input derivatives (the usual case) the slope's terms are zeros: skip them.
         let used = if is_zero(slope) { 2 } else { 3 };
-        matvec::truck_first(self.kernel, x.as_mut_slice(), &parts[..used], self.truck);
+        matvec::truck_first(self.kernel, scratch.as_mut_slice(), &parts[..used], self.truck);
+        std::mem::swap(x, scratch);
     }
 }
 
