@@ -307,7 +307,10 @@ impl Motion {
     /// the model's domain or outrun the adaptive integrator's limits is discarded with the run
     /// as it was (a shorter one may do). The input derivatives hold for this step only.
     pub(super) fn step(&mut self, drive: &mut Drive, h: f64) -> Outcome<()> {
-        for (i, &vr) in INPUTS.iter().enumerate() {
+        // Without derivatives an input ends where it is, which its set (or a restored state)
+        // already held to its range.
+        let extrapolated = if is_zero(&drive.slopes) { &[][..] } else { &INPUTS[..] };
+        for (i, &vr) in extrapolated.iter().enumerate() {
             let (v, end) = (&VARIABLES[vr as usize], drive.inputs[i] + drive.slopes[i] * h);
             if v.range_violation(end).is_some() {
                 return Err(ModelError::discard(format!(
