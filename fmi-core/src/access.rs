@@ -221,13 +221,26 @@ impl<M: Model> Life<M> {
             for (&vr, &value) in vrs.iter().zip(values) {
                 set(&mut self.model, vr, value)?;
             }
+            Ok(())
         } else {
-            let mut model = self.model.clone();
-            for (&vr, &value) in vrs.iter().zip(values) {
-                set(&mut model, vr, value)?;
-            }
-            self.model = model;
+            self.apply_to_copy(vrs, values, set)
         }
+    }
+
+    /// [`Life::apply`] through a copy of the model, out of line: the copy would otherwise take
+    /// the stack frame of every set, an input's included.
+    #[inline(never)]
+    fn apply_to_copy<T: Copy>(
+        &mut self,
+        vrs: &[u32],
+        values: &[T],
+        set: impl Fn(&mut M, u32, T) -> ModelResult<()>,
+    ) -> ModelResult<()> {
+        let mut model = self.model.clone();
+        for (&vr, &value) in vrs.iter().zip(values) {
+            set(&mut model, vr, value)?;
+        }
+        self.model = model;
         Ok(())
     }
 
