@@ -1,8 +1,8 @@
-//! Which vector width the hot loops run at: the step's matrix–vector product, the sprung rows
-//! every output read needs and the matrix exponential's products, compiled three times
-//! (baseline x86-64, AVX2, AVX-512) and chosen once per process from the CPU's features. Every
-//! path sums each element's terms in the same order without fused multiply–add, so all give
-//! the same bits: a saved state continues identically on another CPU.
+//! Which vector width the hot loops run at: the step's matrix–vector product, its bound check,
+//! the sprung rows the accelerations need and the matrix exponential's products, compiled
+//! three times (baseline x86-64, AVX2, AVX-512) and chosen once per process from the CPU's
+//! features. Every path sums each element's terms in the same order without fused
+//! multiply–add, so all give the same bits: a saved state continues identically on another CPU.
 //! `VEHICLECARGO_KERNEL=baseline|avx2|avx512` forces one (tests compare them); other targets
 //! than x86-64 have the baseline alone.
 

@@ -125,9 +125,8 @@ mod tests {
             x[dof::CARGO2_PITCH] = 0.5 * angles[i];
             let statics = static_cushion_compressions(&p);
             let margins = cushion_margins(&p, &x);
+            let (footprint, z) = (Footprint::of(&p), displacements(&x));
             for (c, margin) in margins.iter().enumerate() {
-                let footprint = Footprint::of(&p);
-                let z = displacements(&x);
                 let least =
                     corners(&p).iter().map(|&corner| footprint.compression(z, c, corner)).fold(f64::INFINITY, f64::min);
                 let error = (margin - (statics[c] + least)).abs();
