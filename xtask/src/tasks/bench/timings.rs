@@ -84,16 +84,20 @@ impl Timings {
         &self.samples[i]
     }
 
+    /// The faster of benchmarks `a` and `b` in each repetition.
+    fn faster(&self, a: &str, b: &str) -> Vec<f64> {
+        self.of(a).iter().zip(self.of(b)).map(|(a, b)| a.min(*b)).collect()
+    }
+
     /// The floor of each repetition: the faster of the two plain forms.
     pub(super) fn floor(&self) -> Vec<f64> {
-        self.of(FLOOR_COLUMNS).iter().zip(self.of(FLOOR_ROWS)).map(|(a, b)| a.min(*b)).collect()
+        self.faster(FLOOR_COLUMNS, FLOOR_ROWS)
     }
 
     /// The native floor of each repetition, when there is one: the faster of the plain form
     /// compiled for the FMU's path and the FMU's own product, the same arithmetic, so that the
     /// compiler's choices for one of them cannot raise the floor (they once doubled it).
     pub(super) fn native_floor(&self) -> Option<Vec<f64>> {
-        let product = self.of(EXACT_PRODUCT);
-        self.native.map(|_| self.of(FLOOR_NATIVE).iter().zip(product).map(|(a, b)| a.min(*b)).collect())
+        self.native.map(|_| self.faster(FLOOR_NATIVE, EXACT_PRODUCT))
     }
 }
