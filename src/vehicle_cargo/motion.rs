@@ -53,9 +53,8 @@ const STOP_FORCES: [u32; 4] = [vr::STOP_FORCE_FL, vr::STOP_FORCE_FR, vr::STOP_FO
 
 /// Which values are computed together, when one of them is first read at a point: the
 /// accelerations (what a step is usually read for: a step computes them), the other outputs,
-/// the locals, and
-/// `out_of_range` (which the step's own range check leaves current: a master that reads it
-/// with the accelerations pays for neither the check again nor the other outputs).
+/// the locals, and `out_of_range` (which the step's own range check leaves current: a master
+/// that reads it with the accelerations pays for neither the check again nor the other outputs).
 #[derive(Clone, Copy, PartialEq)]
 pub(super) enum Group {
     Accelerations,
@@ -344,7 +343,7 @@ impl Motion {
         })?;
         // What a step is read for, computed with it: the same values a read would compute,
         // next to the product they follow. Measured through the C ABI: a step read for its
-        // accelerations takes 6 % less so, one read for nothing 16 % more.
+        // accelerations takes 6 % less time so, one read for nothing 16 % more.
         self.compute(Group::Accelerations, drive);
         Ok(())
     }
