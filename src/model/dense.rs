@@ -22,6 +22,11 @@ impl Block {
     fn at(&self, i: usize, j: usize) -> usize {
         self.offset + i + j * self.stride
     }
+
+    /// Whether every element lies within a slice of `len` elements.
+    fn fits(&self, len: usize) -> bool {
+        self.rows == 0 || self.cols == 0 || self.at(self.rows - 1, self.cols - 1) < len
+    }
 }
 
 /// `out[o] = a[ab]·b[bb]`, or `out[o] += a[ab]·b[bb]` when `accumulate`, in tiles of R rows by
@@ -35,6 +40,7 @@ pub fn gemm<const R: usize, const C: usize>(
     accumulate: bool,
 ) {
     debug_assert!(ab.cols == bb.rows && o.rows == ab.rows && o.cols == bb.cols);
+    debug_assert!([(o, out.len()), (ab, a.len()), (bb, b.len())].iter().all(|&(m, len)| m.fits(len)));
     let mut j = 0;
     while j + C <= o.cols {
         panel::<R, C>(out, o, (a, ab), (b, bb), j, accumulate);
@@ -88,9 +94,16 @@ fn tile<const R: usize, const C: usize>(
             sum.copy_from_slice(&out[o.at(i, j + c)..][..R]);
         }
     }
-    let b_columns: [&[f64]; C] = std::array::from_fn(|c| &b[bb.at(0, j + c)..][..bb.rows]);
-    for k in 0..ab.cols {
-        let column: &[f64; R] = a[ab.at(i, k)..][..R].try_into().expect("R rows");
+    // B's C columns cut to their k terms once, so that the loop over k checks no bounds but
+    // that of A's column.
+    let terms = ab.cols;
+    let mut b_columns = [&b[..0]; C];
+    for (c, column) in b_columns.iter_mut().enumerate() {
+        *column = &b[bb.at(0, j + c)..][..terms];
+    }
+    let a_tile = &a[ab.at(i, 0)..];
+    for k in 0..terms {
+        let column: &[f64; R] = a_tile[k * ab.stride..][..R].try_into().expect("R rows");
         for (sum, b_column) in sums.iter_mut().zip(&b_columns) {
             let bk = b_column[k];
             for (s, a) in sum.iter_mut().zip(column) {

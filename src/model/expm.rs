@@ -88,23 +88,25 @@ impl Shape {
     }
 }
 
-/// The matrices of one exponential, allocated for it: a buffer kept per thread would need a
-/// thread-local destructor, and glibc keeps a library that registered one loaded after
-/// dlclose (xtask/tests/hardening/cycles.rs); allocating them costs no more (measured in
-/// process). Allocated zeroed: products write only the blocks that may be nonzero.
-#[derive(Default)]
-struct Work([Vec<f64>; 9]);
+/// The exponential's nine matrices, in one zeroed allocation made per call (products write
+/// only the blocks that may be nonzero). Not kept per thread: that would need a thread-local
+/// destructor, and glibc keeps a library that registered one loaded after dlclose
+/// (xtask/tests/hardening/cycles.rs). One allocation, not nine: nine of 18 KiB freed together
+/// left glibc's heap top past its trim threshold, so the heap was handed back and faulted in
+/// again at every new setting (86 against 68 µs in a C host); one of 136–162 KiB is above the
+/// mmap threshold, and freeing it raises both thresholds, so the next ones stay in the heap.
+const MATRICES: usize = 9;
 
 /// exp(m) for a matrix `m` of `t` truck states (column-major, (T, U, W) order, zero in the
 /// blocks the structure has zero); None when a solve meets a singular block or the scaling
 /// would not end.
 pub fn exponential(kernel: Kernel, m: &[f64], t: usize) -> Option<Vec<f64>> {
     assert_eq!(m.len(), Shape::new(t).d.pow(2), "a square matrix of the structure");
-    exponential_for(kernel, m, t, &mut Work::default())
+    exponential_for(kernel, m, t, &mut vec![0.0; MATRICES * m.len()])
 }
 
 dispatch! {
-    fn exponential_for(m: &[f64], t: usize, work: &mut Work) -> Option<Vec<f64>> {
+    fn exponential_for(m: &[f64], t: usize, work: &mut [f64]) -> Option<Vec<f64>> {
         baseline: exponential_in::<4, 4>,
         avx2: exponential_in::<8, 4>,
         avx512: exponential_in::<8, 4>,
@@ -112,14 +114,12 @@ dispatch! {
 }
 
 #[inline(always)]
-fn exponential_in<const R: usize, const C: usize>(a: &[f64], t: usize, work: &mut Work) -> Option<Vec<f64>> {
+fn exponential_in<const R: usize, const C: usize>(a: &[f64], t: usize, work: &mut [f64]) -> Option<Vec<f64>> {
     let shape = Shape::new(t);
-    let [mb, a2, a4, a6, w, product, inner, u, v] = &mut work.0;
-    for buffer in [&mut *mb, &mut *a2, &mut *a4, &mut *a6, &mut *w, &mut *product, &mut *inner, &mut *u, &mut *v] {
-        buffer.resize(a.len(), 0.0);
-    }
-    // (No closures here: a closure is a function of its own, compiled without the wrapper's
-    // target features unless the compiler chooses to inline it.)
+    let mut matrices = work.chunks_exact_mut(a.len());
+    let [mb, a2, a4, a6, w, product, inner, u, v] = [(); MATRICES].map(|_| matrices.next().expect("nine matrices"));
+    // (No closures in the arithmetic: a closure is a function of its own, compiled without the
+    // wrapper's target features unless the compiler chooses to inline it.)
     product_into::<R, C>(shape, a2, a, a);
     product_into::<R, C>(shape, a4, a2, a2);
     product_into::<R, C>(shape, a6, a4, a2);
@@ -183,7 +183,7 @@ fn lower<const R: usize, const C: usize, const K: usize>(
 fn finish<const R: usize, const C: usize>(
     shape: Shape,
     (u, v): (&[f64], &[f64]),
-    (p, q, product): (&mut Vec<f64>, &mut Vec<f64>, &mut Vec<f64>),
+    (mut p, q, mut product): (&mut [f64], &mut [f64], &mut [f64]),
     s: u32,
 ) -> Option<Vec<f64>> {
     combination(p, [(1.0, u), (1.0, v)], 0.0, shape);
@@ -191,9 +191,9 @@ fn finish<const R: usize, const C: usize>(
     solve::<R, C>(shape, q, p)?;
     for _ in 0..s {
         product_into::<R, C>(shape, product, p, p);
-        std::mem::swap(product, p);
+        std::mem::swap(&mut product, &mut p);
     }
-    Some(std::mem::take(p))
+    Some(p.to_vec())
 }
 
 /// x·y for two matrices of the structure, its zero blocks skipped: only the blocks that may be
@@ -230,7 +230,10 @@ fn solve<const R: usize, const C: usize>(shape: Shape, q: &[f64], p: &mut [f64])
 #[inline(always)]
 fn solve_rows(q: &[f64], p: &mut [f64], d: usize, rows: (usize, usize), cols: &[(usize, usize)]) -> Option<()> {
     let n = rows.1;
-    let mut factors: Vec<f64> = (0..n).flat_map(|j| &q[rows.0 + (rows.0 + j) * d..][..n]).copied().collect();
+    let mut factors = vec![0.0; n * n];
+    for (j, column) in factors.chunks_exact_mut(n).enumerate() {
+        column.copy_from_slice(&q[rows.0 + (rows.0 + j) * d..][..n]);
+    }
     let mut pivots = vec![0; n];
     if !lu(&mut factors, n, &mut pivots) {
         return None;
