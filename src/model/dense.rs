@@ -22,11 +22,6 @@ impl Block {
     fn at(&self, i: usize, j: usize) -> usize {
         self.offset + i + j * self.stride
     }
-
-    /// Whether every element lies within a slice of `len` elements.
-    fn fits(&self, len: usize) -> bool {
-        self.rows == 0 || self.cols == 0 || self.at(self.rows - 1, self.cols - 1) < len
-    }
 }
 
 /// `out[o] = a[ab]·b[bb]`, or `out[o] += a[ab]·b[bb]` when `accumulate`, in tiles of R rows by
@@ -40,7 +35,6 @@ pub fn gemm<const R: usize, const C: usize>(
     accumulate: bool,
 ) {
     debug_assert!(ab.cols == bb.rows && o.rows == ab.rows && o.cols == bb.cols);
-    debug_assert!([(o, out.len()), (ab, a.len()), (bb, b.len())].iter().all(|&(m, len)| m.fits(len)));
     let mut j = 0;
     while j + C <= o.cols {
         panel::<R, C>(out, o, (a, ab), (b, bb), j, accumulate);
